@@ -1,0 +1,1 @@
+"""Satellite model: parameters, flexible panel, assembly of the Exudyn system."""

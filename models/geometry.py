@@ -1,0 +1,18 @@
+"""Where the bearings sit (MODEL-NOTES §4.3): pure functions of the parameters, body frame."""
+from __future__ import annotations
+
+import numpy as np
+
+BEARING_AXIS = (0.0, 0.0, 1.0)  # body z axis through x = y = 0 (MODEL-NOTES §4.3)
+
+
+def bearing_center(params) -> np.ndarray:
+    """Axial bearing / ideal joint position: centre between the two radial bearings."""
+    return np.array([0.0, 0.0, params["bearing_center_z"]])
+
+
+def radial_bearing_positions(params) -> tuple[np.ndarray, np.ndarray]:
+    """The two radial bearings (or support planes), `bearing_span` apart about the centre."""
+    half = 0.5 * params["bearing_span"]
+    center = bearing_center(params)
+    return center - (0.0, 0.0, half), center + (0.0, 0.0, half)

@@ -1,0 +1,176 @@
+"""Assembly of the satellite in one Exudyn system: rigid bus, solar panel, camera, connection.
+
+Frames: the body frame is the global frame at t = 0, origin at the satellite origin of
+Table 1. The bus node carries both the bus rigid body and the panel (the FFRF reference frame,
+or a rigid plate), so the panel root is clamped to the bus without a constraint (MODEL-NOTES
+§5). That node sits at the mass centre of bus and undeformed panel: with no translation-rotation
+coupling in its mass matrix, generalized-alpha keeps linear momentum to round-off (with the node
+at the body origin, 0.37 m from the centroid, it drifted by 3e-6 in the free case). The camera node sits at the
+camera centroid. All rigid nodes use Euler parameters (MODEL-NOTES §5: the only node type that
+is right in every solver and keeps tiny rotations).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import exudyn as exu
+import exudyn.itemInterface as items
+import exudyn.utilities as eu
+
+from models import panel as panel_module
+from models.geometry import BEARING_AXIS
+
+
+@dataclass(frozen=True)
+class Bodies:
+    """Exudyn indices of the assembled bodies, plus what post-processing needs of them."""
+    bus: int
+    bus_node: int
+    bus_origin: np.ndarray                  # body-frame position of the bus node
+    bus_inertia: eu.RigidBodyInertia        # about the bus node (panel included if rigid)
+    camera: int
+    camera_node: int
+    camera_inertia: eu.RigidBodyInertia     # about the camera node (its centroid)
+    panel: dict | None                      # FFRF items ('node', 'modal_node', 'object'), or None if rigid
+    panel_model: object | None
+
+
+def bus_inertia(params) -> eu.RigidBodyInertia:
+    """Table 1 bus about the body origin (its inertia is given about its own centroid)."""
+    return eu.RigidBodyInertia(params["bus_mass"], np.diag(params["bus_inertia"]),
+                               com=params["bus_centroid"], inertiaTensorAtCOM=True)
+
+
+def camera_inertia(params) -> eu.RigidBodyInertia:
+    return eu.RigidBodyInertia(params["camera_mass"], np.diag(params["camera_inertia"]),
+                               com=[0.0, 0.0, 0.0], inertiaTensorAtCOM=True)
+
+
+def rigid_panel_inertia(params) -> eu.RigidBodyInertia:
+    mass, centroid, inertia = panel_module.rigid_panel_inertia(params)
+    return eu.RigidBodyInertia(mass, inertia, com=centroid, inertiaTensorAtCOM=True)
+
+
+def bus_node_position(params) -> np.ndarray:
+    """Mass centre of bus and undeformed panel (body frame): where the bus node sits."""
+    return (bus_inertia(params) + rigid_panel_inertia(params)).COM()
+
+
+def system_mass_centre(params) -> np.ndarray:
+    """Mass centre of the undeformed satellite (body frame)."""
+    masses = (params["bus_mass"], params["panel_mass"], params["camera_mass"])
+    centroids = (params["bus_centroid"], rigid_panel_inertia(params).COM(), params["camera_centroid"])
+    return sum(m * np.asarray(c) for m, c in zip(masses, centroids)) / sum(masses)
+
+
+def initial_motion(params, co_moving: bool):
+    """Initial velocities (Sec. 4.2, MODEL-NOTES §4.8).
+
+    Bus and panel turn at `bus_initial_angular_velocity` about the satellite's mass centre.
+    The camera is either at rest, or co-moving: carried along by the bus with zero spin about
+    the bearing axis (what an ideal revolute joint imposes). Returns
+    (bus node velocity, bus angular velocity, camera velocity, camera angular velocity)."""
+    omega = np.asarray(params["bus_initial_angular_velocity"], dtype=float)
+    centre = system_mass_centre(params)
+    bus_velocity = np.cross(omega, bus_node_position(params) - centre)
+    if not co_moving:
+        return bus_velocity, omega, np.zeros(3), np.zeros(3)
+    axis = np.asarray(BEARING_AXIS)
+    camera_velocity = np.cross(omega, np.asarray(params["camera_centroid"]) - centre)
+    return bus_velocity, omega, camera_velocity, omega - omega.dot(axis) * axis
+
+
+def build(mbs, params, connection_module) -> tuple[Bodies, dict]:
+    """Add bus, panel, camera and the connection to `mbs`; returns the bodies and the
+    connection's extra sensors. Does not assemble."""
+    co_moving = (params["camera_initial_state"] == "co_moving"
+                 or getattr(connection_module, "REQUIRES_CO_MOVING_START", False))
+    bus_velocity, bus_omega, camera_velocity, camera_omega = initial_motion(params, co_moving)
+    bus_origin = bus_node_position(params)
+    bus_body = bus_inertia(params).Translated(-bus_origin)
+
+    panel_items = panel_model = None
+    if params["panel_model"] == "ffrf":
+        panel_model = panel_module.reduced_panel(params, reference_origin=bus_origin)
+        panel_items = panel_module.add_panel(mbs, panel_model, position=bus_origin,
+                                             velocity=bus_velocity, angular_velocity=bus_omega,
+                                             params=params)
+        bus_node = panel_items["node"]
+        bus = mbs.AddObject(items.ObjectRigidBody(
+            mass=bus_body.Mass(), inertia=bus_body.GetInertia6D(),
+            centerOfMass=bus_body.COM(), nodeNumber=bus_node, name="bus"))
+    else:
+        bus_body = bus_body + rigid_panel_inertia(params).Translated(-bus_origin)
+        bus = mbs.CreateRigidBody(name="bus", referencePosition=list(bus_origin), inertia=bus_body,
+                                  initialVelocity=list(bus_velocity),
+                                  initialAngularVelocity=list(bus_omega),
+                                  nodeType=exu.NodeType.RotationEulerParameters)
+        bus_node = mbs.GetObject(bus)["nodeNumber"]
+
+    camera_body = camera_inertia(params)
+    camera = mbs.CreateRigidBody(name="camera", referencePosition=list(params["camera_centroid"]),
+                                 inertia=camera_body, initialVelocity=list(camera_velocity),
+                                 initialAngularVelocity=list(camera_omega),
+                                 nodeType=exu.NodeType.RotationEulerParameters)
+    bodies = Bodies(bus=bus, bus_node=bus_node, bus_origin=bus_origin, bus_inertia=bus_body, camera=camera,
+                    camera_node=mbs.GetObject(camera)["nodeNumber"], camera_inertia=camera_body,
+                    panel=panel_items, panel_model=panel_model)
+    return bodies, connection_module.attach(mbs, bodies, params)
+
+
+def _tilt_deg(rotation_bus, rotation_camera) -> np.ndarray:
+    """Camera attitude error (MODEL-NOTES §4.6): tilt of the camera's bearing axis relative to
+    the bus, about the bus x and y axes, and its magnitude; spin about the axis excluded [deg]."""
+    axis = np.asarray(rotation_bus).T @ np.asarray(rotation_camera) @ np.asarray(BEARING_AXIS)
+    tilt_x = np.arctan2(-axis[1], axis[2])
+    tilt_y = np.arctan2(axis[0], axis[2])
+    magnitude = np.arctan2(np.hypot(axis[0], axis[1]), axis[2])
+    return np.degrees([tilt_x, tilt_y, magnitude])
+
+
+def add_sensors(mbs, bodies: Bodies, sensor_dir=None) -> dict:
+    """Sensors of the satellite. Those with a file name go to `sensor_dir` (Exudyn's CSV files);
+    the rest are stored in memory only, for momentum and metrics."""
+    out = exu.OutputVariableType
+
+    def node_sensor(name, node, variable, to_file=False):
+        file_name = f"{sensor_dir}/{name}.txt" if (to_file and sensor_dir) else ""
+        return mbs.AddSensor(items.SensorNode(name=name, nodeNumber=node, outputVariableType=variable,
+                                              storeInternal=True, writeToFile=bool(file_name),
+                                              fileName=file_name))
+
+    sensors = {
+        "bus_angular_velocity": node_sensor("bus_angular_velocity", bodies.bus_node, out.AngularVelocity, True),
+        "camera_angular_velocity": node_sensor("camera_angular_velocity", bodies.camera_node,
+                                               out.AngularVelocity, True),
+    }
+    for body, node in (("bus", bodies.bus_node), ("camera", bodies.camera_node)):
+        sensors[f"{body}_position"] = node_sensor(f"{body}_position", node, out.Position)
+        sensors[f"{body}_velocity"] = node_sensor(f"{body}_velocity", node, out.Velocity)
+        sensors[f"{body}_rotation_matrix"] = node_sensor(f"{body}_rotation_matrix", node, out.RotationMatrix)
+    if bodies.panel is not None:
+        sensors["panel_modal_coordinates"] = node_sensor("panel_modal_coordinates",
+                                                         bodies.panel["modal_node"], out.Coordinates)
+        sensors["panel_modal_velocities"] = node_sensor("panel_modal_velocities",
+                                                        bodies.panel["modal_node"], out.Coordinates_t)
+
+    def user_sensor(name, inputs, function):
+        file_name = f"{sensor_dir}/{name}.txt" if sensor_dir else ""
+        return mbs.AddSensor(items.SensorUserFunction(
+            name=name, sensorNumbers=inputs, sensorUserFunction=function, storeInternal=True,
+            writeToFile=bool(file_name), fileName=file_name))
+
+    def attitude_deg(mbs_, t, inputs, factors, configuration):
+        rotation = np.asarray(mbs_.GetSensorValues(inputs[0])).reshape(3, 3)
+        return list(np.degrees(eu.RotationMatrix2RotXYZ(rotation)))
+
+    def attitude_error_deg(mbs_, t, inputs, factors, configuration):
+        return list(_tilt_deg(np.reshape(mbs_.GetSensorValues(inputs[0]), (3, 3)),
+                              np.reshape(mbs_.GetSensorValues(inputs[1]), (3, 3))))
+
+    sensors["bus_attitude"] = user_sensor("bus_attitude", [sensors["bus_rotation_matrix"]], attitude_deg)
+    sensors["camera_attitude_error"] = user_sensor(
+        "camera_attitude_error", [sensors["bus_rotation_matrix"], sensors["camera_rotation_matrix"]],
+        attitude_error_deg)
+    return sensors

@@ -1,0 +1,1 @@
+"""Cases, simulation driver, outputs and the command line (`python -m runs`)."""

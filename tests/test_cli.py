@@ -1,0 +1,76 @@
+"""The command line as a user meets it: run folders, summaries, and one-line errors."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+SHORT = ["--set", "free_duration=0.2", "--set", "panel_model=rigid"]
+
+
+def runs(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "runs", *args], cwd=cwd, capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    out = tmp_path_factory.mktemp("results")
+    result = runs("free", "--connection", "all", "--out", str(out), *SHORT, cwd=".")
+    assert result.returncode == 0, result.stderr
+    return out
+
+
+@pytest.mark.parametrize("connection", ["ideal", "magnetic"])
+def test_run_folder_contents(finished, connection):
+    folder = finished / "free" / connection
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["case"] == "free" and summary["connection"] == connection
+    assert summary["parameters"]["free_duration"] == 0.2
+    assert set(summary["versions"]) >= {"exudyn", "numpy", "python"}
+    assert summary["solver"]["steps"] == 200
+    for key in ("camera_attitude_error_max_deg", "angular_momentum_drift", "linear_momentum_drift",
+                "panel_first_frequency_hz"):
+        assert key in summary["metrics"]
+    for name in ("bus_angular_velocity", "camera_angular_velocity", "bus_attitude", "camera_attitude_error"):
+        data = np.loadtxt(folder / "sensors" / f"{name}.txt", comments="#", delimiter=",")
+        assert data.shape == (21, 4) and data[-1, 0] == pytest.approx(0.2)
+    assert {p.name for p in (folder / "plots").iterdir()} == {"spacecraft_attitude.png",
+                                                              "camera_attitude_error.png"}
+    assert not [p for p in folder.parent.iterdir() if "incomplete" in p.name]
+
+
+def test_magnetic_summary_has_bearing_excursion(finished):
+    summary = json.loads((finished / "free" / "magnetic" / "summary.json").read_text())
+    assert summary["metrics"]["bearing_excursion_max_m"] > 0
+
+
+def test_comparison_plots(finished):
+    assert (finished / "free" / "plots" / "spacecraft_attitude.png").stat().st_size > 10_000
+
+
+def test_existing_run_is_kept(finished):
+    before = (finished / "free" / "ideal" / "summary.json").read_bytes()
+    result = runs("free", "--connection", "ideal", "--out", str(finished), *SHORT, cwd=".")
+    assert result.returncode == 2
+    assert "--overwrite" in result.stderr and "Traceback" not in result.stderr
+    assert (finished / "free" / "ideal" / "summary.json").read_bytes() == before
+
+
+@pytest.mark.parametrize("args, message", [
+    (["free", "--connection", "magnetc"], "unknown connection 'magnetc'"),
+    (["free", "--set", "bus_mas=3"], "did you mean 'bus_mass'"),
+    (["free", "--set", "bus_mass=heavy"], "bus_mass=heavy"),
+])
+def test_bad_input_is_one_line(tmp_path, args, message):
+    result = runs(*args, "--out", str(tmp_path), cwd=".")
+    assert result.returncode == 2
+    assert message in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    assert not any(tmp_path.iterdir())
+
+
+def test_list_names_cases_connections_parameters():
+    result = runs("list", cwd=".")
+    assert result.returncode == 0
+    assert "free" in result.stdout and "magnetic" in result.stdout and "mag_kp_radial" in result.stdout
