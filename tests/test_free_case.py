@@ -1,4 +1,8 @@
-"""The free-floating case (Sec. 4.2): conservation laws and an independent rigid-body check."""
+"""The free-floating case (Sec. 4.2): conservation laws, an independent rigid-body check, and
+regression of its summary metrics."""
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -69,3 +73,18 @@ def test_ideal_joint_turns_like_one_rigid_body():
     assert np.max(np.abs(measured[:, 1:4] - expected)) <= 1e-8 * scale
     # and the motion is far from trivial: ω changes by tens of percent over the run
     assert np.max(np.abs(expected - expected[0])) >= 0.1 * scale
+
+
+REGRESSION = json.loads((Path(__file__).parent / "data" / "free_regression.json").read_text())
+# Relative tolerances: the free case has no impacts, so it is deterministic; these leave room
+# for BLAS and compiler differences between machines, not for model changes.
+REGRESSION_TOLERANCE = {"bus_angular_velocity_final_rad_s": 1e-6, "panel_first_frequency_hz": 1e-6,
+                        "camera_attitude_error_max_deg": 1e-4, "camera_attitude_error_final_deg": 1e-3,
+                        "bearing_excursion_max_m": 1e-4, "bearing_excursion_axial_m": 1e-3}
+
+
+@pytest.mark.parametrize("connection", ["ideal", "magnetic"])
+def test_regression_of_free_case_metrics(free_runs, connection):
+    metrics = free_runs[connection].metrics
+    for name, stored in REGRESSION[connection].items():
+        assert metrics[name] == pytest.approx(stored, rel=REGRESSION_TOLERANCE[name]), name
