@@ -1,6 +1,7 @@
 """Ideal revolute joint about the bearing axis (the paper's connection (a))."""
 from __future__ import annotations
 
+from joints.attachment import Attachment
 from models.geometry import BEARING_AXIS, bearing_center
 
 # The joint imposes the bus motion on the camera, so the camera cannot start at rest
@@ -8,7 +9,7 @@ from models.geometry import BEARING_AXIS, bearing_center
 REQUIRES_CO_MOVING_START = True
 
 
-def attach(mbs, bodies, params) -> dict:
+def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
     """Constrain the camera to rotate about the bus z axis through the bearing centre."""
     mbs.CreateRevoluteJoint(
         itemNumbers=[bodies.bus, bodies.camera],
@@ -17,9 +18,4 @@ def attach(mbs, bodies, params) -> dict:
         useGlobalFrame=True,
         show=False,
     )
-    return {}
-
-
-def summarize(sensor_data, params) -> dict:
-    """The ideal joint has no bearing-specific metrics."""
-    return {}
+    return Attachment()

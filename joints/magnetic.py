@@ -8,11 +8,14 @@ so the closed loop is a spring-damper with k = 2 k_i K_P ± 2 k_s and d = 2 k_i 
 """
 from __future__ import annotations
 
+import functools
 import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
+from joints.attachment import Attachment
+from joints.bearing import BearingConnector, add_reaction_moment
 from models.geometry import bearing_center, radial_bearing_positions
 
 _KS_SIGN = {"paper": -1.0, "physical": +1.0}
@@ -57,6 +60,25 @@ def axial_law(params) -> AxisLaw:
                    params["mag_kd_axial"], params["mag_sign"])
 
 
+def stability_problems(params) -> list[str]:
+    """Why the closed loop is unstable under `mag_sign`, one line per cause: with stiffness
+    k <= 0 or damping d < 0 the rotor leaves the bearing exponentially, so the run's numbers
+    would describe a bearing that cannot exist. Empty if both axes are stable."""
+    problems = []
+    for axis, law in (("radial", radial_law(params)), ("axial", axial_law(params))):
+        where = f"magnetic {axis} bearing unstable with mag_sign = {law.sign}"
+        if law.stiffness <= 0.0:
+            ks_term = "+ 2 k_s" if _KS_SIGN[law.sign] < 0 else "- 2 k_s"
+            needed = (f"; needs mag_kp_{axis} > {_KS_SIGN[law.sign] * law.ks / law.ki:.6g} A/m"
+                      if law.ki > 0.0 else "")
+            problems.append(f"{where}: closed-loop stiffness 2 k_i K_P {ks_term} = "
+                            f"{law.stiffness:.4g} N/m must be > 0{needed}")
+        if law.damping < 0.0:
+            problems.append(f"{where}: closed-loop damping 2 k_i K_D = {law.damping:.4g} N s/m "
+                            f"must be >= 0 (mag_kd_{axis}, mag_ki_{axis})")
+    return problems
+
+
 def bearing_force(radial: AxisLaw | None, axial: AxisLaw | None, displacement, velocity) -> tuple:
     """Force on the rotor [N] in the housing frame of a bearing that controls x, y (radial)
     and/or z (axial); `displacement`, `velocity` are the rotor's relative to the housing.
@@ -79,58 +101,16 @@ def _bearings(params):
             ("axial", bearing_center(params), None, axial))
 
 
-def attach(mbs, bodies, params) -> dict:
-    """One rigid-body spring-damper connector per bearing, markers at the bearing point on the
-    bus (housing, marker 0) and on the camera (rotor); the Python user function evaluates the
-    force law. Returns a displacement sensor per bearing (rotor offset in the housing frame, m)."""
-    import exudyn as exu
-    import exudyn.itemInterface as items
-
+def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
+    """One connector per bearing (joints.bearing) evaluating the force law, a displacement
+    sensor per bearing, and the reaction moment that keeps the force pairs collinear."""
     sensors, connectors = {}, []
-    camera_position = np.asarray(params["camera_centroid"])
     for name, position, radial, axial in _bearings(params):
-        def spring_force(mbs_, t, item, displacement, rotation, velocity, angular_velocity,
-                         stiffness, damping, rot0, rot1, offset, radial=radial, axial=axial):
-            # The connector expects the spring-like (restoring) force, i.e. minus the force on
-            # the rotor; displacement and velocity are in the housing (marker-0) frame.
-            fx, fy, fz = bearing_force(radial, axial, displacement, velocity)
-            return [-fx, -fy, -fz, 0.0, 0.0, 0.0]
-
-        connector = mbs.CreateRigidBodySpringDamper(
-            itemNumbers=[bodies.bus, bodies.camera],
-            localPosition0=list(position - bodies.bus_origin),
-            localPosition1=list(position - camera_position),
-            useGlobalFrame=False,
-            useIntrinsicFormulation=False,  # MODEL-NOTES §5: intrinsic scales offsets under spin
-            springForceTorqueUserFunction=spring_force,
-            show=False,
-        )
-        sensors[f"bearing_{name}_offset"] = mbs.AddSensor(items.SensorObject(
-            objectNumber=connector, storeInternal=True, writeToFile=False,
-            outputVariableType=exu.OutputVariableType.DisplacementLocal))
-        connectors.append((connector, radial, axial))
-
-    displacement_local = exu.OutputVariableType.DisplacementLocal
-    velocity_local = exu.OutputVariableType.VelocityLocal
-
-    def reaction_moment(mbs_, t, load):
-        # The connector applies the rotor force f at the rotor point and its reaction at the
-        # housing point, u apart. The stator's reaction really acts through the rotor point (the
-        # flux closes there), so the bus also gets the moment -u x f; without it the pair would
-        # create angular momentum (MODEL-NOTES §5). Bus frame = connector frame.
-        mx = my = mz = 0.0
-        for connector, radial, axial in connectors:
-            u = mbs_.GetObjectOutput(connector, displacement_local)
-            f = bearing_force(radial, axial, u, mbs_.GetObjectOutput(connector, velocity_local))
-            mx -= u[1] * f[2] - u[2] * f[1]
-            my -= u[2] * f[0] - u[0] * f[2]
-            mz -= u[0] * f[1] - u[1] * f[0]
-        return [mx, my, mz]
-
-    bus_marker = mbs.AddMarker(items.MarkerNodeRigid(nodeNumber=bodies.bus_node))
-    mbs.AddLoad(items.LoadTorqueVector(markerNumber=bus_marker, bodyFixed=True,
-                                       loadVectorUserFunction=reaction_moment))
-    return sensors
+        connector = BearingConnector(mbs, bodies, params, position, functools.partial(bearing_force, radial, axial))
+        sensors[f"bearing_{name}_offset"] = connector.offset_sensor
+        connectors.append(connector)
+    add_reaction_moment(mbs, bodies.bus_node, connectors)
+    return Attachment(sensors, lambda sensor_data: summarize(sensor_data, params))
 
 
 def summarize(sensor_data, params) -> dict:

@@ -36,3 +36,12 @@ def momentum_drift(parts, mass_centre_0):
     angular_drift = np.max(np.linalg.norm(angular - angular[0], axis=1))
     return (float(linear_drift / linear_scale) if linear_scale > 0 else float(linear_drift),
             float(angular_drift / np.linalg.norm(angular[0])) if np.any(angular[0]) else float(angular_drift))
+
+
+def rigid_body_kinetic_energy(mass, centroid_local, inertia_centroid, velocity, rotation, omega):
+    """Kinetic energy [J] of a rigid body (arguments as for rigid_body_momentum, no position)."""
+    arm = np.einsum("tij,j->ti", rotation, np.asarray(centroid_local, dtype=float))
+    centroid_velocity = velocity + np.cross(omega, arm)
+    inertia_global = np.einsum("tij,jk,tlk->til", rotation, np.asarray(inertia_centroid), rotation)
+    return 0.5 * mass * np.sum(centroid_velocity**2, axis=1) + 0.5 * np.einsum(
+        "ti,tij,tj->t", omega, inertia_global, omega)

@@ -8,6 +8,9 @@ converted here and its printed form kept in the source.
 from __future__ import annotations
 
 import difflib
+import json
+import math
+import tomllib
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Mapping
@@ -70,6 +73,26 @@ _DEFINITIONS = (
        "NOTES §4.2: 'paper' (Eq. 8, k_s restoring) or 'physical' (k_s destabilising)",
        choices=("paper", "physical")),
     _p("mag_air_gap", 0.5e-3, "m", "NOTES §4.10 choice: nominal air gap; larger excursions are flagged"),
+    # --- Mechanical bearing with clearance (Sec. 2, NOTES §4.3-4.4): journal on the camera,
+    # bearing on the bus, contact at the two support planes and at two thrust faces.
+    _p("clearance_radial", 0.1e-3, "m", "Sec. 4.2 (0.1 mm radial clearance c = R_B - R_J)"),
+    _p("clearance_axial", 0.1e-3, "m", "NOTES §4.4 default (each side)"),
+    _p("journal_radius", 25e-3, "m", "NOTES §4.4 default"),
+    _p("contact_youngs_modulus", 207e9, "Pa", "NOTES §4.4 default: steel on steel"),
+    _p("contact_poisson_ratio", 0.3, "-", "NOTES §4.4 default: steel on steel"),
+    _p("restitution", 0.9, "-", "NOTES §4.4 default (coefficient of restitution e)"),
+    _p("contact_exponent", 1.5, "-", "Sec. 2.2, NOTES §1 (Hertz exponent n)"),
+    _p("contact_min_impact_velocity", 1e-4, "m/s",
+       "choice: floor for the LN impact velocity (a resting contact has none)"),
+    _p("contact_steps_per_impact", 20, "-",
+       "choice: steps per Hertz contact duration (convergence study, README)"),
+    _p("contact_steps_per_period", 10, "-",
+       "choice: steps per vibration period in lasting contact (convergence study, README)"),
+    _p("clearance_newton_relative_tolerance", 1e-8, "-",
+       "choice: the contact forces (tens of kN) stall Newton at 1e-10 (NOTES §5)"),
+    _p("clearance_newton_absolute_tolerance", 1e-6, "-", "choice, with the relative one"),
+    _p("contact_penetration_limit", 0.1e-3, "m",
+       "choice: runs stop beyond it; Hertz contact needs penetration << journal radius"),
     # --- Initial state (Sec. 4.2, NOTES §4.8).
     _p("bus_initial_angular_velocity", (0.1, 0.1, 0.1), "rad/s", "Sec. 4.2"),
     _p("camera_initial_state", "at_rest", "-",
@@ -83,17 +106,45 @@ _DEFINITIONS = (
     _p("newton_relative_tolerance", 1e-10, "-", "choice: momentum conserved to 1e-10 (ideal joint)"),
     _p("newton_absolute_tolerance", 1e-8, "-", "choice: with the relative one, momentum to 1e-10"),
     _p("output_period", 1e-2, "s", "choice: sensor sampling period"),
+    _p("solution_write_period", 1e-2, "s",
+       "choice: solution file sampling period (replay, renders: 100 frames per simulated second)"),
 )
 
 PARAMETERS: Mapping[str, Parameter] = MappingProxyType({p.name: p for p in _DEFINITIONS})
 
 
 class ParameterError(ValueError):
-    """A parameter name or value a user gave is not usable; the message says how to fix it."""
+    """A parameter name or value a user gave is not usable; the message says how to fix it,
+    one line per problem."""
+
+
+def _raise_if(problems: list[str]) -> None:
+    if problems:
+        raise ParameterError("\n".join(problems))
+
+
+def _expected(parameter: Parameter, toml: bool = False) -> str:
+    """What a value of `parameter` must look like, for messages."""
+    default = parameter.value
+    if parameter.choices:
+        return f"choose one of {', '.join(parameter.choices)}"
+    if isinstance(default, tuple):
+        shape = f"an array of {len(default)} numbers" if toml else f"{len(default)} comma-separated numbers"
+    else:
+        shape = type(default).__name__
+    return f"expected {shape}" + ("" if parameter.unit == "-" else f" in {parameter.unit}")
+
+
+def _checked_choice(parameter: Parameter, text: str, where: str) -> str:
+    if parameter.choices and text not in parameter.choices:
+        raise ParameterError(f"{where}: {_expected(parameter)}")
+    return text
 
 
 def _convert(parameter: Parameter, text: str):
+    """The typed value of `text` given as --set NAME=text."""
     default = parameter.value
+    where = f"--set {parameter.name}={text}"
     try:
         if isinstance(default, tuple):
             items = [float(v) for v in text.replace("(", "").replace(")", "").split(",")]
@@ -107,38 +158,192 @@ def _convert(parameter: Parameter, text: str):
         if isinstance(default, float):
             return float(text)
     except (ValueError, KeyError):
-        shape = f"{len(default)} comma-separated numbers" if isinstance(default, tuple) else type(default).__name__
-        raise ParameterError(f"--set {parameter.name}={text}: expected {shape} in {parameter.unit}") from None
-    if parameter.choices and text not in parameter.choices:
-        raise ParameterError(f"--set {parameter.name}={text}: choose one of {', '.join(parameter.choices)}")
-    return text
+        raise ParameterError(f"{where}: {_expected(parameter)}") from None
+    return _checked_choice(parameter, text, where)
 
 
-def _unknown(name: str) -> ParameterError:
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _from_toml(parameter: Parameter, value, where: str):
+    """The typed value of a TOML value: an int is taken for a float and an array of numbers
+    for a tuple; anything else of the wrong type is refused rather than guessed."""
+    default = parameter.value
+    try:
+        if isinstance(default, tuple):
+            if (isinstance(value, list) and len(value) == len(default)
+                    and all(_is_number(v) for v in value)):
+                return tuple(float(v) for v in value)
+        elif isinstance(default, bool):
+            if isinstance(value, bool):
+                return value
+        elif isinstance(default, int):
+            if _is_number(value) and isinstance(value, int):
+                return value
+        elif isinstance(default, float):
+            if _is_number(value):
+                return float(value)
+        elif isinstance(value, str):
+            return _checked_choice(parameter, value, where)
+    except OverflowError:       # an integer too large for a float
+        pass
+    raise ParameterError(f"{where}: {_expected(parameter, toml=True)}")
+
+
+def _unknown(name: str, where: str = "") -> ParameterError:
     near = difflib.get_close_matches(name, PARAMETERS, n=1)
     hint = f"; did you mean '{near[0]}'?" if near else "; 'python -m runs params' lists them"
-    return ParameterError(f"unknown parameter '{name}'{hint}")
+    return ParameterError(f"{where}unknown parameter '{name}'{hint}")
 
 
 def parse_assignments(assignments) -> dict:
     """Turn ["NAME=VALUE", ...] (the CLI's --set) into typed overrides."""
-    overrides = {}
+    overrides, problems = {}, []
     for item in assignments or ():
         name, sep, text = item.partition("=")
         name = name.strip()
-        if not sep:
-            raise ParameterError(f"--set {item}: write NAME=VALUE")
-        if name not in PARAMETERS:
-            raise _unknown(name)
-        overrides[name] = _convert(PARAMETERS[name], text.strip())
+        try:
+            if not sep:
+                raise ParameterError(f"--set {item}: write NAME=VALUE")
+            if name not in PARAMETERS:
+                raise _unknown(name)
+            overrides[name] = _convert(PARAMETERS[name], text.strip())
+        except ParameterError as error:
+            problems.append(str(error))
+    _raise_if(problems)
     return overrides
 
 
+def parse_toml(text: str, source: str) -> dict:
+    """Typed overrides from a parameter file (--params): a flat TOML table of NAME = VALUE,
+    tuples as arrays. `source`, the file's name, starts every message."""
+    try:
+        table = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:   # its message gives line and column
+        raise ParameterError(f"{source}: malformed TOML: {error}") from None
+    overrides, problems = {}, []
+    for name, value in table.items():
+        try:
+            if isinstance(value, dict):
+                raise ParameterError(f"{source}: [{name}] is a table; write every parameter at the "
+                                     "top level as NAME = VALUE")
+            if name not in PARAMETERS:
+                raise _unknown(name, f"{source}: ")
+            overrides[name] = _from_toml(PARAMETERS[name], value, f"{source}: {name} = {value!r}")
+        except ParameterError as error:
+            problems.append(str(error))
+    _raise_if(problems)
+    return overrides
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, str):
+        return json.dumps(value)            # a valid TOML basic string
+    if isinstance(value, int):
+        return str(int(value))
+    return repr(float(value))               # repr round-trips every float exactly
+
+
+def to_toml(params) -> str:
+    """`params` as a parameter file that parse_toml reads back to the same values: one
+    `name = value  # [unit] source` line per parameter; a changed value names its default."""
+    lines = ["# Satellite model parameters: python -m runs <case> --params FILE (--set applies on top)"]
+    for name, parameter in PARAMETERS.items():
+        value = params[name]
+        note = f"[{parameter.unit}] {parameter.source}"
+        if value != parameter.value:
+            note += f"; default {_toml_value(parameter.value)}"
+        lines.append(f"{name} = {_toml_value(value)}  # {note}")
+    return "\n".join(lines) + "\n"
+
+
+# Admissible values, chosen by the words of a parameter's name so that parameters added later
+# are checked as soon as they exist: (words the name must contain, low, low included, high,
+# high included); the first match applies, else a name with a _POSITIVE_WORDS word must be > 0.
+_RANGES = (
+    ({"spectral", "radius"}, 0.0, True, 1.0, True),
+    ({"restitution"}, 0.0, False, 1.0, True),
+    ({"poisson"}, -1.0, False, 0.5, False),
+    ({"damping"}, 0.0, True, math.inf, False),
+    ({"friction"}, 0.0, True, math.inf, False),
+    ({"impact", "velocity"}, 0.0, False, math.inf, False),     # divides the LN hysteresis term
+)
+_POSITIVE = (0.0, False, math.inf, False)
+_POSITIVE_WORDS = frozenset({
+    "mass", "inertia", "radius", "clearance", "stiffness", "modulus", "density", "length", "width",
+    "span", "duration", "size", "period", "tolerance", "count", "steps", "gap", "exponent", "limit"})
+_WHY = {"clearance_radial": "the bearing radius journal_radius + clearance_radial must exceed "
+                            "the journal radius"}
+
+
+def _bounds(name: str):
+    words = set(name.split("_"))
+    for selector, *bounds in _RANGES:
+        if selector <= words:
+            return tuple(bounds)
+    return _POSITIVE if words & _POSITIVE_WORDS else None
+
+
+def _within(value, low, low_included, high, high_included) -> bool:
+    return ((value >= low if low_included else value > low)
+            and (value <= high if high_included else value < high))
+
+
+def _interval(low, low_included, high, high_included) -> str:
+    if high == math.inf:
+        return f"{'>=' if low_included else '>'} {low:g}"
+    return f"in {'[' if low_included else '('}{low:g}, {high:g}{']' if high_included else ')'}"
+
+
+def _triangle_violation(moments) -> str | None:
+    """Principal moments of inertia of a body satisfy I_a <= I_b + I_c (equality: a flat body)."""
+    total = sum(moments)
+    for axis, moment in zip("xyz", moments):
+        if moment > (total - moment) * (1.0 + 1e-12):
+            return (f"I{axis}{axis} = {moment:g} exceeds the sum of the other two moments "
+                    f"({total - moment:g}); no body has these principal moments (triangle "
+                    "inequality: each must be <= the sum of the other two)")
+    return None
+
+
+def validate(params) -> list[str]:
+    """Why `params` is not physical: one line per problem naming the parameter, its value and
+    unit, and what would be valid; empty if there is none. Numbers must be finite; masses,
+    inertias, lengths, clearances, stiffnesses, steps and durations positive; restitution in
+    (0, 1]; principal inertias must satisfy the triangle inequality. The magnetic bearing's
+    stability depends on the connection: joints.magnetic.stability_problems."""
+    problems = []
+    for name, parameter in PARAMETERS.items():
+        value = params[name]
+        numbers = value if isinstance(value, tuple) else (value,)
+        if not all(_is_number(v) for v in numbers):
+            continue
+        unit = "" if parameter.unit == "-" else f" {parameter.unit}"
+        shown = ("(" + ", ".join(f"{v:g}" for v in numbers) + ")" if isinstance(value, tuple)
+                 else f"{value:g}")
+        where = f"{name} = {shown}{unit}"
+        each = "each component " if isinstance(value, tuple) else ""
+        bounds = _bounds(name)
+        if not all(math.isfinite(v) for v in numbers):
+            problems.append(f"{where}: {each}must be a finite number")
+        elif bounds and not all(_within(v, *bounds) for v in numbers):
+            why = f" ({_WHY[name]})" if name in _WHY else ""
+            problems.append(f"{where}: {each}must be {_interval(*bounds)}{why}")
+        elif name.endswith("_inertia") and len(numbers) == 3 and _triangle_violation(numbers):
+            problems.append(f"{where}: {_triangle_violation(numbers)}")
+    return problems
+
+
 def resolve(overrides: Mapping | None = None) -> Mapping:
-    """All parameter values, the defaults replaced by `overrides` (name -> typed value)."""
-    values = {name: p.value for name, p in PARAMETERS.items()}
-    for name, value in (overrides or {}).items():
-        if name not in PARAMETERS:
-            raise _unknown(name)
-        values[name] = value
+    """All parameter values, the defaults replaced by `overrides` (name -> typed value);
+    unknown names and non-physical values raise ParameterError, one line per problem."""
+    overrides = overrides or {}
+    _raise_if([str(_unknown(name)) for name in overrides if name not in PARAMETERS])
+    values = {name: p.value for name, p in PARAMETERS.items()} | dict(overrides)
+    _raise_if(validate(values))
     return MappingProxyType(values)

@@ -18,7 +18,7 @@ import exudyn as exu
 import exudyn.itemInterface as items
 import exudyn.utilities as eu
 
-from models import panel as panel_module
+from models import graphics, panel as panel_module
 from models.geometry import BEARING_AXIS
 
 
@@ -81,9 +81,10 @@ def initial_motion(params, co_moving: bool):
     return bus_velocity, omega, camera_velocity, omega - omega.dot(axis) * axis
 
 
-def build(mbs, params, connection_module) -> tuple[Bodies, dict]:
+def build(mbs, params, connection_module, sensor_dir=None):
     """Add bus, panel, camera and the connection to `mbs`; returns the bodies and the
-    connection's extra sensors. Does not assemble."""
+    connection's Attachment (its sensors and metrics; its sensor files go to `sensor_dir`).
+    Does not assemble."""
     co_moving = (params["camera_initial_state"] == "co_moving"
                  or getattr(connection_module, "REQUIRES_CO_MOVING_START", False))
     bus_velocity, bus_omega, camera_velocity, camera_omega = initial_motion(params, co_moving)
@@ -96,27 +97,31 @@ def build(mbs, params, connection_module) -> tuple[Bodies, dict]:
         panel_items = panel_module.add_panel(mbs, panel_model, position=bus_origin,
                                              velocity=bus_velocity, angular_velocity=bus_omega,
                                              params=params)
+        graphics.style_panel(mbs, panel_items["object"])
         bus_node = panel_items["node"]
         bus = mbs.AddObject(items.ObjectRigidBody(
             mass=bus_body.Mass(), inertia=bus_body.GetInertia6D(),
-            centerOfMass=bus_body.COM(), nodeNumber=bus_node, name="bus"))
+            centerOfMass=bus_body.COM(), nodeNumber=bus_node, name="bus",
+            visualization=items.VObjectRigidBody(graphicsData=graphics.bus(params, bus_origin, False))))
     else:
         bus_body = bus_body + rigid_panel_inertia(params).Translated(-bus_origin)
         bus = mbs.CreateRigidBody(name="bus", referencePosition=list(bus_origin), inertia=bus_body,
                                   initialVelocity=list(bus_velocity),
                                   initialAngularVelocity=list(bus_omega),
-                                  nodeType=exu.NodeType.RotationEulerParameters)
+                                  nodeType=exu.NodeType.RotationEulerParameters,
+                                  graphicsDataList=graphics.bus(params, bus_origin, True))
         bus_node = mbs.GetObject(bus)["nodeNumber"]
 
     camera_body = camera_inertia(params)
     camera = mbs.CreateRigidBody(name="camera", referencePosition=list(params["camera_centroid"]),
                                  inertia=camera_body, initialVelocity=list(camera_velocity),
                                  initialAngularVelocity=list(camera_omega),
-                                 nodeType=exu.NodeType.RotationEulerParameters)
+                                 nodeType=exu.NodeType.RotationEulerParameters,
+                                 graphicsDataList=graphics.camera(params))
     bodies = Bodies(bus=bus, bus_node=bus_node, bus_origin=bus_origin, bus_inertia=bus_body, camera=camera,
                     camera_node=mbs.GetObject(camera)["nodeNumber"], camera_inertia=camera_body,
                     panel=panel_items, panel_model=panel_model)
-    return bodies, connection_module.attach(mbs, bodies, params)
+    return bodies, connection_module.attach(mbs, bodies, params, sensor_dir)
 
 
 def _tilt_deg(rotation_bus, rotation_camera) -> np.ndarray:
@@ -127,6 +132,15 @@ def _tilt_deg(rotation_bus, rotation_camera) -> np.ndarray:
     tilt_y = np.arctan2(axis[0], axis[2])
     magnitude = np.arctan2(np.hypot(axis[0], axis[1]), axis[2])
     return np.degrees([tilt_x, tilt_y, magnitude])
+
+
+def add_user_sensor(mbs, name, inputs, function, sensor_dir=None):
+    """A sensor computed in Python at output times from other sensors (`inputs`), stored in
+    memory and written to `sensor_dir`/<name>.txt if a folder is given."""
+    file_name = f"{sensor_dir}/{name}.txt" if sensor_dir else ""
+    return mbs.AddSensor(items.SensorUserFunction(
+        name=name, sensorNumbers=inputs, sensorUserFunction=function, storeInternal=True,
+        writeToFile=bool(file_name), fileName=file_name))
 
 
 def add_sensors(mbs, bodies: Bodies, sensor_dir=None) -> dict:
@@ -155,12 +169,6 @@ def add_sensors(mbs, bodies: Bodies, sensor_dir=None) -> dict:
         sensors["panel_modal_velocities"] = node_sensor("panel_modal_velocities",
                                                         bodies.panel["modal_node"], out.Coordinates_t)
 
-    def user_sensor(name, inputs, function):
-        file_name = f"{sensor_dir}/{name}.txt" if sensor_dir else ""
-        return mbs.AddSensor(items.SensorUserFunction(
-            name=name, sensorNumbers=inputs, sensorUserFunction=function, storeInternal=True,
-            writeToFile=bool(file_name), fileName=file_name))
-
     def attitude_deg(mbs_, t, inputs, factors, configuration):
         rotation = np.asarray(mbs_.GetSensorValues(inputs[0])).reshape(3, 3)
         return list(np.degrees(eu.RotationMatrix2RotXYZ(rotation)))
@@ -169,8 +177,9 @@ def add_sensors(mbs, bodies: Bodies, sensor_dir=None) -> dict:
         return list(_tilt_deg(np.reshape(mbs_.GetSensorValues(inputs[0]), (3, 3)),
                               np.reshape(mbs_.GetSensorValues(inputs[1]), (3, 3))))
 
-    sensors["bus_attitude"] = user_sensor("bus_attitude", [sensors["bus_rotation_matrix"]], attitude_deg)
-    sensors["camera_attitude_error"] = user_sensor(
-        "camera_attitude_error", [sensors["bus_rotation_matrix"], sensors["camera_rotation_matrix"]],
-        attitude_error_deg)
+    sensors["bus_attitude"] = add_user_sensor(mbs, "bus_attitude", [sensors["bus_rotation_matrix"]],
+                                              attitude_deg, sensor_dir)
+    sensors["camera_attitude_error"] = add_user_sensor(
+        mbs, "camera_attitude_error", [sensors["bus_rotation_matrix"], sensors["camera_rotation_matrix"]],
+        attitude_error_deg, sensor_dir)
     return sensors

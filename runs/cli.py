@@ -1,14 +1,18 @@
-"""Command line: `python -m runs list | <case> --connection C [--out DIR] [--set NAME=VALUE ...]`."""
+"""Command line: `python -m runs list | params [--params FILE] [--set NAME=VALUE ...]
+| <case> --connection C [--out DIR] [--params FILE] [--set NAME=VALUE ...] [--overwrite]
+[--allow-unstable] | view FOLDER | render FOLDER [--frames N] [--video] [--scale S]` (the last
+two: runs/replay.py). Every input error is one line `error: ...` on stderr and exit code 2."""
 from __future__ import annotations
 
 import argparse
+import difflib
 import sys
 import warnings
 from pathlib import Path
 
 from joints import CONNECTIONS
-from models.parameters import PARAMETERS, ParameterError, parse_assignments, resolve
-from runs import outputs, plots, simulate
+from models.parameters import PARAMETERS, ParameterError, parse_assignments, parse_toml, resolve, to_toml
+from runs import outputs, plots, replay, simulate
 from runs.cases import CASES
 
 
@@ -16,29 +20,84 @@ class UsageError(ValueError):
     """Bad command-line input; reported as one line, exit code 2."""
 
 
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a run; the message says what was removed and what was kept."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse prints usage and an error over several lines and exits; this raises instead,
+    so that main reports every input error the same way (subcommand parsers inherit it)."""
+
+    def error(self, message):
+        raise UsageError(message)
+
+
+def _suggestion(name: str, names) -> str:
+    near = difflib.get_close_matches(name, list(names), n=1)
+    return f"; did you mean '{near[0]}'?" if near else "."
+
+
+def _add_parameter_options(p) -> None:
+    p.add_argument("--params", type=Path, metavar="FILE",
+                   help="parameter file (TOML, NAME = VALUE); 'python -m runs params' writes one")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a parameter, after --params (repeatable); see 'python -m runs params'")
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m runs", description=__doc__)
+    parser = _Parser(prog="python -m runs", description=__doc__)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.add_parser("list", help="list cases, connections and parameters")
+    _add_parameter_options(sub.add_parser(
+        "params", help="print every parameter (value, unit, source) as a TOML file for --params"))
     for case in CASES.values():
         p = sub.add_parser(case.name, help=f"{case.description} ({case.paper_reference})")
         p.add_argument("--connection", default="all",
                        help=f"{' | '.join(CONNECTIONS)} | all (default: all)")
         p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
-        p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                       help="override a parameter (repeatable); see 'python -m runs list'")
+        _add_parameter_options(p)
         p.add_argument("--overwrite", action="store_true", help="replace existing run folders")
+        p.add_argument("--allow-unstable", action="store_true",
+                       help="run magnetic gains whose closed loop is unstable under mag_sign")
+    replay.add_commands(sub)
     return parser
 
 
+def _check_command(argv) -> None:
+    """argparse's message for an unknown command lists the choices but suggests none."""
+    commands = ["list", "params", *CASES, *replay.COMMANDS]
+    if argv and not argv[0].startswith("-") and argv[0] not in commands:
+        raise UsageError(f"unknown case or command '{argv[0]}'{_suggestion(argv[0], commands)} Cases: "
+                         f"{', '.join(CASES)}; commands: list, params, {', '.join(replay.COMMANDS)}")
 
 
 def _connections(choice: str) -> list[str]:
     if choice == "all":
         return list(CONNECTIONS)
     if choice not in CONNECTIONS:
-        raise UsageError(f"unknown connection '{choice}'; choose one of {', '.join(CONNECTIONS)} or all")
+        raise UsageError(f"unknown connection '{choice}'{_suggestion(choice, CONNECTIONS)} "
+                         f"Choose one of {', '.join(CONNECTIONS)} or all")
     return [choice]
+
+
+def _params(args) -> dict:
+    """The resolved parameters: defaults, then the --params file, then --set."""
+    overrides = {}
+    if args.params is not None:
+        try:
+            text = args.params.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as error:
+            raise UsageError(f"--params {args.params}: cannot read it ({error})") from None
+        overrides = parse_toml(text, str(args.params))
+    return resolve({**overrides, **parse_assignments(args.set)})
+
+
+def _stability_problems(connections, params) -> list[str]:
+    """What makes a chosen connection unstable with `params` (a connection module may define
+    stability_problems(params) -> list of lines)."""
+    return [f"{problem}; pass --allow-unstable to run it anyway"
+            for c in connections
+            for problem in getattr(CONNECTIONS[c], "stability_problems", lambda _: [])(params)]
 
 
 def _list() -> None:
@@ -46,32 +105,53 @@ def _list() -> None:
     for case in CASES.values():
         print(f"  {case.name:12s} {case.description} ({case.paper_reference})")
     print("connections:", ", ".join(CONNECTIONS), "(or all)")
-    print("parameters (override with --set NAME=VALUE):")
+    print("parameters (override with --params FILE or --set NAME=VALUE; 'params' prints them as TOML):")
     for p in PARAMETERS.values():
         value = ",".join(str(v) for v in p.value) if isinstance(p.value, tuple) else p.value
         print(f"  {p.name:30s} = {value!s:22s} [{p.unit}]  {p.source}")
+
+
+def _run_connection(case, connection, params, folder: Path, overwrite: bool) -> None:
+    """One run, staged: its folder appears only when complete, summary.json written last."""
+    print(f"[{case.name}/{connection}] simulating {params[case.duration_parameter]:g} s ...", flush=True)
+    with outputs.staged_folder(folder, overwrite) as staging:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            result = simulate.run(case, connection, params, sensor_dir=staging / "sensors", progress=True,
+                                  solution_file=staging / outputs.SOLUTION_FILE)
+        for warning in caught:
+            print(f"[{case.name}/{connection}] warning: {warning.message}", file=sys.stderr)
+        title = f"{case.name}: {connection}"
+        plots.spacecraft_attitude({connection: staging}, staging / "plots" / "spacecraft_attitude.png", title)
+        plots.camera_attitude_error({connection: staging}, staging / "plots" / "camera_attitude_error.png", title)
+        outputs.write_summary(staging, case, connection, params, result)
+    m = result.metrics
+    print(f"[{case.name}/{connection}] done in {result.wall_time_s:.1f} s wall: camera attitude error "
+          f"max {m['camera_attitude_error_max_deg']:.3e} deg, momentum drift "
+          f"L {m['angular_momentum_drift']:.1e}, P {m['linear_momentum_drift']:.1e} -> {folder}")
+
+
+def _aftermath(folder: Path, kept: list) -> str:
+    """What a stopped run leaves behind: nothing of its own; an earlier run in its folder and
+    the runs this command finished are kept."""
+    earlier = f" ({folder} still holds the earlier run, unchanged)" if folder.exists() else ""
+    return (f"its unfinished run was removed{earlier}; kept from this command: "
+            f"{', '.join(str(f) for f in kept) or 'nothing'}")
 
 
 def _run_case(case, connections, params, out: Path, overwrite: bool) -> None:
     folders = {c: outputs.run_folder(out, case.name, c) for c in connections}
     for folder in folders.values():        # refuse before spending any time
         outputs.check_destination(folder, overwrite)
+    kept = []
     for connection, folder in folders.items():
-        print(f"[{case.name}/{connection}] simulating {params[case.duration_parameter]:g} s ...", flush=True)
-        with outputs.staged_folder(folder, overwrite) as staging:
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always")
-                result = simulate.run(case, connection, params, sensor_dir=staging / "sensors", progress=True)
-            for warning in caught:
-                print(f"[{case.name}/{connection}] warning: {warning.message}", file=sys.stderr)
-            outputs.write_summary(staging, case, connection, params, result)
-            title = f"{case.name}: {connection}"
-            plots.spacecraft_attitude({connection: staging}, staging / "plots" / "spacecraft_attitude.png", title)
-            plots.camera_attitude_error({connection: staging}, staging / "plots" / "camera_attitude_error.png", title)
-        m = result.metrics
-        print(f"[{case.name}/{connection}] done in {result.wall_time_s:.1f} s wall: camera attitude error "
-              f"max {m['camera_attitude_error_max_deg']:.3e} deg, momentum drift "
-              f"L {m['angular_momentum_drift']:.1e}, P {m['linear_momentum_drift']:.1e} -> {folder}")
+        try:
+            _run_connection(case, connection, params, folder, overwrite)
+        except KeyboardInterrupt:
+            raise Interrupted(f"interrupted during {case.name}/{connection}: {_aftermath(folder, kept)}") from None
+        except simulate.SimulationError as error:
+            raise simulate.SimulationError(f"{error}; {_aftermath(folder, kept)}") from None
+        kept.append(folder)
     finished = {c: outputs.run_folder(out, case.name, c) for c in CONNECTIONS
                 if (outputs.run_folder(out, case.name, c) / "summary.json").exists()}
     comparison = out / case.name / "plots"
@@ -83,21 +163,33 @@ def _run_case(case, connections, params, out: Path, overwrite: bool) -> None:
 
 
 def main(argv=None) -> int:
-    parser = _parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
+        _check_command(argv)
+        args = _parser().parse_args(argv)
+        if args.command in replay.COMMANDS:
+            return replay.main(args)
         if args.command in (None, "list"):
             _list()
             return 0
-        params = resolve(parse_assignments(args.set))
-        _run_case(CASES[args.command], _connections(args.connection), params, args.out, args.overwrite)
+        params = _params(args)
+        if args.command == "params":
+            print(to_toml(params), end="")
+            return 0
+        connections = _connections(args.connection)
+        if not args.allow_unstable:
+            unstable = _stability_problems(connections, params)
+            if unstable:
+                raise ParameterError("\n".join(unstable))
+        _run_case(CASES[args.command], connections, params, args.out, args.overwrite)
     except (ParameterError, UsageError, outputs.OutputError) as error:
-        print(f"error: {error}", file=sys.stderr)
+        for line in str(error).splitlines():
+            print(f"error: {line}", file=sys.stderr)
         return 2
     except simulate.SimulationError as error:
-        print(f"error: {error}; no run folder was written for it", file=sys.stderr)
+        print(f"error: {error}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print("interrupted: the unfinished run was removed; finished runs are kept", file=sys.stderr)
+    except KeyboardInterrupt as interrupt:
+        print(str(interrupt) or "interrupted: run folders completed before it are kept", file=sys.stderr)
         return 130
     return 0

@@ -1,4 +1,5 @@
-"""Run folders: `<out>/<case>/<connection>/` with summary.json, sensors/ and plots/.
+"""Run folders: `<out>/<case>/<connection>/` with summary.json, sensors/, plots/ and the
+solution file for replay (runs/replay.py).
 
 A run is written into a hidden temporary folder beside its destination and renamed into place
 only when complete, so a failed or interrupted run never leaves a folder that looks finished,
@@ -17,6 +18,9 @@ import numpy as np
 
 class OutputError(RuntimeError):
     """The destination cannot be written as asked; the message says what to do."""
+
+
+SOLUTION_FILE = "solution.sol"   # Exudyn's binary solution file in a run folder (runs/replay.py)
 
 
 def run_folder(out: Path, case: str, connection: str) -> Path:

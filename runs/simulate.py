@@ -1,19 +1,65 @@
 """Build one case with one connection, integrate it, and return sensor data and metrics."""
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
 import exudyn as exu
+import exudyn.itemInterface as items
+import numpy as np
 
 from joints import CONNECTIONS
+from joints.attachment import Attachment
 from models import satellite
 from runs.cases import Case
 from runs.metrics import summary_metrics
 
 
 class SimulationError(RuntimeError):
-    """The solver stopped before the end time; the message names case, connection and time."""
+    """The run did not give a valid solution up to the end time; the message names case,
+    connection, the simulated time reached and the likely cause."""
+
+
+_NONFINITE = "a force law or parameter gives NaN or infinite values"
+
+
+def _stopped(where: str, solver, duration: float, cause: str) -> str:
+    return (f"{where}: the solver stopped at t = {solver.it.currentTime:.6g} s of {duration:g} s; "
+            f"likely cause: {cause}")
+
+
+def _likely_cause(solver, params, error: Exception | None = None) -> str:
+    """A one-line guess at why the solver stopped, from the exception it raised (if any) and
+    its convergence flags."""
+    conv = solver.conv
+    if error is not None and error.__cause__ is not None:
+        return f"a Python user function raised {type(error.__cause__).__name__}: {error.__cause__}"
+    if not (math.isfinite(conv.residual) and math.isfinite(conv.lastResidual)):
+        return _NONFINITE
+    if conv.linearSolverFailed or conv.massMatrixNotInvertible or "factorized" in str(error):
+        return "the system matrix is singular (an extreme gain, or a mass or inertia near zero)"
+    if conv.stepReductionFailed:
+        return (f"Newton did not converge even after the step size collapsed to its minimum: the "
+                f"model is too stiff or discontinuous for step_size = {params['step_size']:g} s "
+                "(try a smaller step_size, or check gains and contact parameters)")
+    if error is not None:
+        return str(error).splitlines()[0]
+    return solver.GetErrorString() or "Newton did not converge"
+
+
+def first_nonfinite(sensor_data) -> tuple[str, float] | None:
+    """(sensor name, time) of the earliest NaN or infinite value in stored sensor data (time in
+    column 0), or None: Newton can converge on a non-finite output it does not iterate on."""
+    found = []
+    for name, values in sensor_data.items():
+        rows = ~np.isfinite(values).all(axis=1)
+        if rows.any():
+            found.append((float(values[rows, 0].min()), name))
+    if not found:
+        return None
+    t, name = min(found)
+    return name, t
 
 
 @dataclass
@@ -25,9 +71,10 @@ class RunResult:
     simulated_time_s: float
 
 
-def solver_settings(params, duration: float, progress: bool = False) -> exu.SimulationSettings:
+def solver_settings(params, duration: float, solution_file=None) -> exu.SimulationSettings:
     """Implicit generalized-alpha with a fixed step (MODEL-NOTES §5: explicit solvers refuse the
-    Euler-parameter nodes; generalized-alpha with Euler parameters keeps tiny rotations)."""
+    Euler-parameter nodes; generalized-alpha with Euler parameters keeps tiny rotations).
+    With `solution_file`, the coordinates are written there for replay (runs/replay.py)."""
     settings = exu.SimulationSettings()
     integration = settings.timeIntegration
     integration.endTime = duration
@@ -35,10 +82,15 @@ def solver_settings(params, duration: float, progress: bool = False) -> exu.Simu
     integration.generalizedAlpha.spectralRadius = params["spectral_radius"]
     integration.newton.relativeTolerance = params["newton_relative_tolerance"]
     integration.newton.absoluteTolerance = params["newton_absolute_tolerance"]
-    integration.verboseMode = 1 if progress else 0  # 1: progress line every 2 s
+    integration.verboseMode = 0   # its progress lines come with one line per step-size change
     settings.solution.sensors.writePeriod = params["output_period"]
-    settings.solution.file.write = False
-    settings.solution.precision = 12                # sensor files: enough digits for µrad tilts
+    settings.solution.precision = 12    # sensor files: µrad tilts; solution file: doubles (>= 8)
+    settings.solution.file.write = solution_file is not None
+    if solution_file is not None:
+        settings.solution.file.name = str(solution_file)
+        settings.solution.file.binary = True
+        settings.solution.file.writePeriod = params["solution_write_period"]
+        settings.solution.file.export.accelerations = False   # replay needs positions, velocities
     return settings
 
 
@@ -48,46 +100,86 @@ class Model:
     mbs: exu.MainSystem
     bodies: satellite.Bodies
     sensors: dict
+    connection: Attachment
 
 
 def assemble(case: Case, connection: str, params, sensor_dir=None) -> Model:
     """The satellite with `connection`, the case's drive and the sensors, assembled."""
     system = exu.SystemContainer()
     mbs = system.AddSystem()
-    bodies, joint_sensors = satellite.build(mbs, params, CONNECTIONS[connection])
+    bodies, attachment = satellite.build(mbs, params, CONNECTIONS[connection], sensor_dir)
     if case.drive is not None:
         case.drive(mbs, bodies, params)
-    sensors = {**satellite.add_sensors(mbs, bodies, sensor_dir), **joint_sensors}
+    sensors = {**satellite.add_sensors(mbs, bodies, sensor_dir), **attachment.sensors}
     mbs.Assemble()
-    return Model(system, mbs, bodies, sensors)
+    return Model(system, mbs, bodies, sensors, attachment)
 
 
-def run(case: Case, connection: str, params, sensor_dir=None, progress=False) -> RunResult:
-    """Simulate `case` with `connection`; sensor files go to `sensor_dir` if given; `progress`
-    prints Exudyn's progress lines."""
+def _add_progress_report(mbs, label: str, duration: float, interval_s: float = 2.0) -> None:
+    """Print simulated time and wall time every `interval_s` of wall time, from a sensor
+    evaluated at the output times (its value is not used)."""
+    start = time.perf_counter()
+    last = [start]
+
+    def report(mbs_, t, inputs, factors, configuration):
+        now = time.perf_counter()
+        if now - last[0] >= interval_s:
+            last[0] = now
+            print(f"[{label}] t = {t:.3f} s of {duration:g} s, {now - start:.0f} s wall", flush=True)
+        return [0.0]
+
+    mbs.AddSensor(items.SensorUserFunction(sensorUserFunction=report, writeToFile=False, storeInternal=False))
+    mbs.Assemble()   # the model was assembled already; a new sensor needs it again (cheap)
+
+
+def run(case: Case, connection: str, params, sensor_dir=None, progress=False,
+        solution_file=None) -> RunResult:
+    """Simulate `case` with `connection`; sensor files go to `sensor_dir` and the solution file
+    (Exudyn binary, for replay) to `solution_file` if given; `progress` prints Exudyn's progress
+    lines."""
     model = assemble(case, connection, params, sensor_dir)
     mbs = model.mbs
 
     duration = params[case.duration_parameter]
-    settings = solver_settings(params, duration, progress)
+    solver_params = {**params, **model.connection.solver}
+    settings = solver_settings(solver_params, duration, solution_file)
+    if progress:
+        _add_progress_report(model.mbs, f"{case.name}/{connection}", duration)
     solver = exu.MainSolverImplicitSecondOrder()
     start = time.perf_counter()
-    if not solver.SolveSystem(mbs, settings):
-        raise SimulationError(f"{case.name}/{connection}: the solver stopped at t = "
-                              f"{solver.it.currentTime:.6g} s of {duration:g} s "
-                              f"({solver.GetErrorString() or 'no reason given'})")
+    where = f"{case.name}/{connection}"
+    try:
+        completed = solver.SolveSystem(mbs, settings)
+    except Exception as error:   # Exudyn raises for errors in user functions and linear solves
+        if isinstance(error.__cause__, KeyboardInterrupt):      # Ctrl-C inside a user function
+            raise KeyboardInterrupt from None
+        raise SimulationError(_stopped(where, solver, duration, _likely_cause(solver, params, error))) from None
+    if solver.output.simulationStoppedByUser:   # Exudyn's own Ctrl-C handler; returns success
+        raise KeyboardInterrupt
+    if not completed:
+        raise SimulationError(_stopped(where, solver, duration, _likely_cause(solver, params)))
     wall = time.perf_counter() - start
 
+    problem = model.connection.problem()
+    if problem:
+        raise SimulationError(f"{where}: {problem}")
+    if solver.it.currentTime < duration * (1.0 - 1e-9):
+        raise SimulationError(_stopped(where, solver, duration, "the solver ended early without an error"))
     data = {name: mbs.GetSensorStoredData(index) for name, index in model.sensors.items()}
-    metrics = {**summary_metrics(data, model.bodies, params),
-               **CONNECTIONS[connection].summarize(data, params)}
+    nonfinite = first_nonfinite(data)
+    if nonfinite:
+        name, t = nonfinite
+        raise SimulationError(f"{where}: sensor {name} is NaN or infinite from t = {t:.6g} s of "
+                              f"{duration:g} s; likely cause: {_NONFINITE}")
+    metrics = {**summary_metrics(data, model.bodies, params), **model.connection.summarize(data)}
     solver_info = {
-        "type": "generalized-alpha (implicit, fixed step)",
+        "type": "generalized-alpha (implicit)",
         "step_size_s": duration / settings.timeIntegration.numberOfSteps,
+        "step_control": model.connection.step_control,
         "spectral_radius": params["spectral_radius"],
-        "newton_relative_tolerance": params["newton_relative_tolerance"],
-        "newton_absolute_tolerance": params["newton_absolute_tolerance"],
-        "steps": int(settings.timeIntegration.numberOfSteps),
+        "newton_relative_tolerance": solver_params["newton_relative_tolerance"],
+        "newton_absolute_tolerance": solver_params["newton_absolute_tolerance"],
+        "steps": int(solver.it.currentStepIndex) - 1,   # the index is that of the next step
         "newton_iterations": int(solver.it.newtonStepsCount),
         "jacobian_evaluations": int(solver.it.newtonJacobiCount),
     }

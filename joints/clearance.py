@@ -1,0 +1,281 @@
+"""Mechanical bearing with radial and axial clearance (the paper's connection (b)).
+
+The journal (on the camera) moves freely inside the bearing (on the bus) until it touches:
+radially at two support planes `bearing_span` apart (so a tilted journal gets contact torques,
+MODEL-NOTES §4.3), axially between two thrust faces. Each contact uses the Lankarani-Nikravesh
+law (Sec. 2.2, MODEL-NOTES §1)
+
+    F_n = K δ^n (1 + 3(1 - e²)/4 · δ̇/δ̇⁻),   K = 4 / (3π(σ_i + σ_j)) · sqrt(R_i R_j / (R_i - R_j))
+
+with δ̇⁻ the normal velocity at contact onset, held for that contact (ImpactMemory).
+"""
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+
+from joints.attachment import Attachment
+from joints.bearing import BearingConnector, add_reaction_moment
+from models.geometry import bearing_center, radial_bearing_positions
+
+# contacts, in this order: the two radial support planes, then the upper and lower thrust face
+CONTACTS = ("radial_lower", "radial_upper", "axial_upper", "axial_lower")
+
+
+def material_compliance(youngs_modulus: float, poisson_ratio: float) -> float:
+    """σ = (1 - ν²) / (π E), Eq. (3) [1/Pa]."""
+    return (1.0 - poisson_ratio**2) / (math.pi * youngs_modulus)
+
+
+def hertz_stiffness(bearing_radius, journal_radius, sigma_bearing, sigma_journal) -> float:
+    """K of Eq. (2) for a journal inside a bearing (internal contact, R_i > R_j) [N/m^1.5]."""
+    if bearing_radius <= journal_radius:
+        raise ValueError("the bearing radius must exceed the journal radius")
+    relative_radius = bearing_radius * journal_radius / (bearing_radius - journal_radius)
+    return 4.0 / (3.0 * math.pi * (sigma_bearing + sigma_journal)) * math.sqrt(relative_radius)
+
+
+def ln_force(penetration, rate, impact_velocity, stiffness, restitution, exponent=1.5) -> float:
+    """Lankarani-Nikravesh normal force [N]; `rate` = dδ/dt (> 0 while compressing),
+    `impact_velocity` = δ̇⁻ > 0. Zero without penetration, and never pulling: the hysteresis
+    term can exceed the elastic one while the bodies separate fast."""
+    if penetration <= 0.0:
+        return 0.0
+    hysteresis = 1.0 + 0.75 * (1.0 - restitution**2) * rate / impact_velocity
+    return max(stiffness * penetration**exponent * hysteresis, 0.0)
+
+
+def hertz_impact(mass, stiffness, velocity, exponent=1.5):
+    """Elastic (Hertz) impact of `mass` at normal `velocity` on a contact F = K δ^n:
+    (peak penetration [m], contact duration [s]). Energy: m v²/2 = K δ^(n+1)/(n+1); duration
+    2 (δ_max/v) ∫0^1 (1 - x^(n+1))^(-1/2) dx = 2.9432 δ_max/v for n = 1.5."""
+    power = exponent + 1.0
+    peak = (power * mass * velocity**2 / (2.0 * stiffness)) ** (1.0 / power)
+    integral = math.gamma(1.0 / power) * math.gamma(0.5) / (power * math.gamma(1.0 / power + 0.5))
+    return peak, 2.0 * integral * peak / velocity
+
+
+def contact_period(mass, stiffness, penetration, exponent=1.5):
+    """Period [s] of small vibrations of `mass` about a contact pressed to `penetration`
+    (tangent stiffness n K δ^(n-1))."""
+    return 2.0 * math.pi * math.sqrt(mass / (exponent * stiffness * penetration ** (exponent - 1.0)))
+
+
+def radial_gap(u, v, clearance):
+    """Journal centre offset u, velocity v (housing frame) -> (penetration, normal x, normal y,
+    penetration rate); the normal points from the bearing centre to the journal centre."""
+    eccentricity = math.hypot(u[0], u[1])
+    nx, ny = (u[0] / eccentricity, u[1] / eccentricity) if eccentricity > 0.0 else (1.0, 0.0)
+    return eccentricity - clearance, nx, ny, nx * v[0] + ny * v[1]
+
+
+def axial_gaps(uz, vz, clearance):
+    """((penetration, rate) at the upper thrust face, the same at the lower one)."""
+    return (uz - clearance, vz), (-uz - clearance, -vz)
+
+
+@dataclass(frozen=True)
+class ContactLaw:
+    stiffness: float            # K [N/m^1.5]
+    restitution: float          # e
+    exponent: float             # n
+    min_impact_velocity: float  # floor for δ̇⁻ [m/s]: a resting contact has none
+
+    def force(self, penetration, rate, impact_velocity):
+        return ln_force(penetration, rate, max(impact_velocity, self.min_impact_velocity),
+                        self.stiffness, self.restitution, self.exponent)
+
+
+def contact_law(params) -> ContactLaw:
+    sigma = material_compliance(params["contact_youngs_modulus"], params["contact_poisson_ratio"])
+    journal = params["journal_radius"]
+    stiffness = hertz_stiffness(journal + params["clearance_radial"], journal, sigma, sigma)
+    return ContactLaw(stiffness, params["restitution"], params["contact_exponent"],
+                      params["contact_min_impact_velocity"])
+
+
+@dataclass
+class ImpactMemory:
+    """Per contact: the normal velocity of the last free step (becomes δ̇⁻ when contact starts
+    and is held while it lasts), and statistics over accepted steps. Updated once per accepted
+    step from the state at its start, never inside Newton iterations."""
+    approach: list = field(default_factory=lambda: [0.0] * len(CONTACTS))
+    touching: list = field(default_factory=lambda: [False] * len(CONTACTS))
+    onset: list = field(default_factory=lambda: [0.0] * len(CONTACTS))
+    events: list = field(default_factory=lambda: [0] * len(CONTACTS))
+    max_penetration: list = field(default_factory=lambda: [0.0] * len(CONTACTS))
+    max_force: list = field(default_factory=lambda: [0.0] * len(CONTACTS))
+    first: int | None = None            # the contact that touched first
+    first_impact: list = field(default_factory=lambda: [0.0, 0.0, 0.0])  # its v⁻, peak δ, peak F
+
+    def update(self, index, penetration, rate, force, t):
+        if penetration > 0.0:
+            if not self.touching[index]:
+                self.events[index] += 1
+                self.touching[index] = True
+                self.onset[index] = t
+                if self.first is None:
+                    self.first = index
+                    self.first_impact[0] = self.approach[index]
+            self.max_penetration[index] = max(self.max_penetration[index], penetration)
+            self.max_force[index] = max(self.max_force[index], force)
+            if index == self.first and self.events[index] == 1:
+                self.first_impact[1] = max(self.first_impact[1], penetration)
+                self.first_impact[2] = max(self.first_impact[2], force)
+        else:
+            self.touching[index] = False
+            self.approach[index] = rate
+
+
+class ClearanceBearing:
+    """Forces of the two radial planes and the thrust faces from the connectors' relative
+    displacement u and velocity v (housing frame), with the impact memory."""
+
+    def __init__(self, params):
+        self.law = contact_law(params)
+        self.radial_clearance = params["clearance_radial"]
+        self.axial_clearance = params["clearance_axial"]
+        self.memory = ImpactMemory()
+
+    def radial_force(self, plane, u, v):
+        penetration, nx, ny, rate = radial_gap(u, v, self.radial_clearance)
+        f = self.law.force(penetration, rate, self.memory.approach[plane])
+        return -f * nx, -f * ny, 0.0
+
+    def axial_force(self, u, v):
+        (upper, upper_rate), (lower, lower_rate) = axial_gaps(u[2], v[2], self.axial_clearance)
+        return 0.0, 0.0, (self.law.force(lower, lower_rate, self.memory.approach[3])
+                          - self.law.force(upper, upper_rate, self.memory.approach[2]))
+
+    def gaps(self, radial_states, axial_state):
+        """[(penetration, rate), ...] in CONTACTS order, from (u, v) of each connector."""
+        gaps = [radial_gap(u, v, self.radial_clearance)[::3] for u, v in radial_states]
+        u, v = axial_state
+        return gaps + list(axial_gaps(u[2], v[2], self.axial_clearance))
+
+    def record_step(self, radial_states, axial_state, t):
+        for index, (penetration, rate) in enumerate(self.gaps(radial_states, axial_state)):
+            force = self.law.force(penetration, rate, self.memory.approach[index])
+            self.memory.update(index, penetration, rate, force, t)
+
+    def summary(self) -> dict:
+        memory = self.memory
+        return {
+            "contact_events": dict(zip(CONTACTS, memory.events)),
+            "contact_events_total": sum(memory.events),
+            "first_impact_velocity_m_s": memory.first_impact[0],
+            "first_impact_penetration_m": memory.first_impact[1],
+            "first_impact_force_n": memory.first_impact[2],
+            "penetration_max_m": max(memory.max_penetration),
+            "contact_force_max_n": max(memory.max_force),
+            "contact_stiffness_n_per_m1_5": self.law.stiffness,
+        }
+
+
+def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
+    """Connectors at the two support planes and at the thrust bearing (joints.bearing), the
+    reaction moment, the impact memory and the step control, and two sensor files:
+    journal_offset (radial offset at each plane and axial offset, m) and contact_force (N)."""
+    import exudyn as exu
+    from models.satellite import add_user_sensor
+
+    bearing = ClearanceBearing(params)
+    lower, upper = radial_bearing_positions(params)
+    forces = (functools.partial(bearing.radial_force, 0), functools.partial(bearing.radial_force, 1),
+              bearing.axial_force)
+    sensors, connectors = {}, []
+    for name, position, force in zip(("radial_lower", "radial_upper", "axial"),
+                                     (lower, upper, bearing_center(params)), forces):
+        connector = BearingConnector(mbs, bodies, params, position, force)
+        sensors[f"journal_{name}_offset"] = connector.offset_sensor
+        connectors.append(connector)
+    add_reaction_moment(mbs, bodies.bus_node, connectors)
+
+    displacement, velocity = exu.OutputVariableType.DisplacementLocal, exu.OutputVariableType.VelocityLocal
+    start_of_step = exu.ConfigurationType.StartOfStep
+
+    def connector_states(mbs_):
+        # connectors report the current configuration only; before a step's Newton iteration
+        # it is still the state of the last accepted step
+        return [(mbs_.GetObjectOutput(c.index, displacement), mbs_.GetObjectOutput(c.index, velocity))
+                for c in connectors]
+
+    step = _StepControl(bearing, params)
+    mbs.SetPreStepUserFunction(lambda mbs_, t: step.start(connector_states(mbs_),
+                                                          mbs_.systemData.GetTime(start_of_step)))
+    mbs.SetPostNewtonUserFunction(lambda mbs_, t: step.check(t, t - mbs_.systemData.GetTime(start_of_step),
+                                                             connector_states(mbs_)))
+
+    def journal_offset(mbs_, t, inputs, factors, configuration):
+        (ul, _), (uu, _), (ua, _) = connector_states(mbs_)
+        return [math.hypot(ul[0], ul[1]), math.hypot(uu[0], uu[1]), ua[2]]
+
+    def contact_force(mbs_, t, inputs, factors, configuration):
+        (ul, vl), (uu, vu), (ua, va) = connector_states(mbs_)
+        return [math.hypot(*bearing.radial_force(0, ul, vl)[:2]),
+                math.hypot(*bearing.radial_force(1, uu, vu)[:2]), bearing.axial_force(ua, va)[2]]
+
+    sensors["journal_offset"] = add_user_sensor(mbs, "journal_offset", [], journal_offset, sensor_dir)
+    sensors["contact_force"] = add_user_sensor(mbs, "contact_force", [], contact_force, sensor_dir)
+    solver = {"newton_relative_tolerance": params["clearance_newton_relative_tolerance"],
+              "newton_absolute_tolerance": params["clearance_newton_absolute_tolerance"]}
+    return Attachment(sensors, lambda sensor_data: bearing.summary(), step.problem, solver,
+                      step_control="step_size in free flight, contact_steps_per_impact per contact")
+
+
+class _StepControl:
+    """Generalized-alpha with steps that resolve each contact: during an impact (one Hertz
+    contact duration of the camera mass at the impact velocity from its onset)
+    `contact_steps_per_impact` steps per that duration, in lasting contact
+    `contact_steps_per_period` per period of vibration about the current penetration; in free
+    flight at most half the time the closest gap needs to close, and `step_size` far from
+    contact. A step longer than that is repeated with the shorter one (Exudyn's recommended
+    step size after Newton); the impact memory is updated at the start of every step, i.e.
+    once per accepted step."""
+
+    def __init__(self, bearing: ClearanceBearing, params):
+        self.bearing = bearing
+        self.mass = params["camera_mass"]
+        self.long_step = params["step_size"]
+        self.steps_per_impact = params["contact_steps_per_impact"]
+        self.steps_per_period = params["contact_steps_per_period"]
+        self.penetration_limit = params["contact_penetration_limit"]
+        self.failure = None
+
+    def start(self, states, t) -> bool:
+        """At the start of a step: `states` and time `t` are those of the last accepted step."""
+        self.bearing.record_step(states[:2], states[2], t)
+        deepest = max(self.bearing.memory.max_penetration)
+        if deepest > self.penetration_limit:
+            self.failure = (f"contact penetration {deepest * 1e6:.1f} µm exceeds "
+                            f"contact_penetration_limit = {self.penetration_limit * 1e6:.1f} µm at "
+                            f"t = {t:.6g} s, beyond the range of the Hertz contact law; "
+                            "raise contact_steps_per_impact or check the contact parameters")
+            return False   # stops the solver
+        return True
+
+    def allowed_step(self, states, t) -> float:
+        law, memory = self.bearing.law, self.bearing.memory
+        allowed = self.long_step
+        for index, (penetration, rate) in enumerate(self.bearing.gaps(states[:2], states[2])):
+            if penetration > 0.0:
+                period = contact_period(self.mass, law.stiffness, penetration, law.exponent)
+                allowed = min(allowed, period / self.steps_per_period)
+                impact = max(memory.approach[index], law.min_impact_velocity)
+                duration = hertz_impact(self.mass, law.stiffness, impact, law.exponent)[1]
+                if t - memory.onset[index] < duration:
+                    allowed = min(allowed, duration / self.steps_per_impact)
+            elif rate > 0.0:
+                impact = hertz_impact(self.mass, law.stiffness, rate, law.exponent)[1] / self.steps_per_impact
+                allowed = min(allowed, max(impact, -0.5 * penetration / rate))
+        return allowed
+
+    def check(self, t, step, states):
+        """After Newton: [error, recommended step]; an error above the discontinuous-iteration
+        tolerance (1) makes the solver repeat the step with the recommended size."""
+        allowed = self.allowed_step(states, t)
+        return [10.0, allowed] if step > 1.000001 * allowed else [0.0, -1.0]
+
+    def problem(self):
+        return self.failure
