@@ -8,12 +8,16 @@ converted here and its printed form kept in the source.
 from __future__ import annotations
 
 import difflib
+import math
 import json
 import math
 import tomllib
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Mapping
+
+
+DEG = math.pi / 180.0   # the paper gives angles in degrees
 
 
 @dataclass(frozen=True)
@@ -100,6 +104,24 @@ _DEFINITIONS = (
        "the ideal joint always starts co-moving", choices=("at_rest", "co_moving")),
     # --- Cases.
     _p("free_duration", 10.0, "s", "Sec. 4.2 (free-floating case)"),
+    # Sinusoidal maneuver (Sec. 4.3.1, Eq. 12): a1 = a2 = π/20 deg/s², T1 = T2 = T3 = 10 s.
+    _p("sin_a1", math.pi / 20 * DEG, "rad/s^2", "Sec. 4.3.1 (a1 = π/20 deg/s²)"),
+    _p("sin_a2", math.pi / 20 * DEG, "rad/s^2", "Sec. 4.3.1 (a2 = π/20 deg/s²)"),
+    _p("sin_t1", 10.0, "s", "Sec. 4.3.1 (T1)"),
+    _p("sin_t2", 10.0, "s", "Sec. 4.3.1 (T2)"),
+    _p("sin_t3", 10.0, "s", "Sec. 4.3.1 (T3)"),
+    # Quintic maneuver (Sec. 4.3.2, Eq. 13), θ in deg: a3 = 1/135, a4 = -1/2700, a5 = 1/202500.
+    _p("quintic_a3", DEG / 135, "rad/s^3", "Sec. 4.3.2 (a3 = 1/135 deg/s³)"),
+    _p("quintic_a4", -DEG / 2700, "rad/s^4", "Sec. 4.3.2 (a4 = -1/2700 deg/s⁴)"),
+    _p("quintic_a5", DEG / 202500, "rad/s^5", "Sec. 4.3.2 (a5 = 1/202500 deg/s⁵)"),
+    _p("quintic_duration", 30.0, "s", "Sec. 4.3.2 (the coefficients stop the body at 30 s)"),
+    _p("maneuver_axis", "x", "-", "NOTES §4.7 default: body axis the maneuver turns about",
+       choices=("x", "y")),
+    _p("settle_duration", 10.0, "s", "choice: simulated time after the 30 s maneuvers"),
+    # Flywheel imbalance torque (Sec. 4.4, Eq. 14) on the body, flywheel spinning about z.
+    _p("flywheel_imbalance", 1e-6, "kg m^2", "Sec. 4.4 (dynamic imbalance μ)"),
+    _p("flywheel_speed", 2000 * 2 * math.pi / 60, "rad/s", "Sec. 4.4 (Ω = 2000 rpm)"),
+    _p("flywheel_duration", 20.0, "s", "choice (issue default): simulated time of the flywheel case"),
     # --- Solver (generalized-alpha with Euler parameters everywhere: NOTES §5).
     _p("step_size", 1e-3, "s", "choice: generalized-alpha step (see README, convergence)"),
     _p("spectral_radius", 0.9, "-", "choice: generalized-alpha numerical damping at infinity"),
@@ -179,7 +201,7 @@ def _from_toml(parameter: Parameter, value, where: str):
             if isinstance(value, bool):
                 return value
         elif isinstance(default, int):
-            if _is_number(value) and isinstance(value, int):
+            if isinstance(value, int) and not isinstance(value, bool):
                 return value
         elif isinstance(default, float):
             if _is_number(value):

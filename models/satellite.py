@@ -64,14 +64,15 @@ def system_mass_centre(params) -> np.ndarray:
     return sum(m * np.asarray(c) for m, c in zip(masses, centroids)) / sum(masses)
 
 
-def initial_motion(params, co_moving: bool):
+def initial_motion(params, co_moving: bool, spinning: bool = True):
     """Initial velocities (Sec. 4.2, MODEL-NOTES §4.8).
 
     Bus and panel turn at `bus_initial_angular_velocity` about the satellite's mass centre.
     The camera is either at rest, or co-moving: carried along by the bus with zero spin about
-    the bearing axis (what an ideal revolute joint imposes). Returns
+    the bearing axis (what an ideal revolute joint imposes). Without `spinning` all is at rest
+    (the maneuver and flywheel cases). Returns
     (bus node velocity, bus angular velocity, camera velocity, camera angular velocity)."""
-    omega = np.asarray(params["bus_initial_angular_velocity"], dtype=float)
+    omega = np.asarray(params["bus_initial_angular_velocity"] if spinning else (0.0, 0.0, 0.0), dtype=float)
     centre = system_mass_centre(params)
     bus_velocity = np.cross(omega, bus_node_position(params) - centre)
     if not co_moving:
@@ -81,13 +82,14 @@ def initial_motion(params, co_moving: bool):
     return bus_velocity, omega, camera_velocity, omega - omega.dot(axis) * axis
 
 
-def build(mbs, params, connection_module, sensor_dir=None):
+def build(mbs, params, connection_module, sensor_dir=None, spinning=True, co_moving=False):
     """Add bus, panel, camera and the connection to `mbs`; returns the bodies and the
     connection's Attachment (its sensors and metrics; its sensor files go to `sensor_dir`).
-    Does not assemble."""
-    co_moving = (params["camera_initial_state"] == "co_moving"
+    `spinning`: start with the free case's spin (initial_motion); `co_moving`: the camera starts
+    co-moving whatever camera_initial_state says. Does not assemble."""
+    co_moving = (co_moving or params["camera_initial_state"] == "co_moving"
                  or getattr(connection_module, "REQUIRES_CO_MOVING_START", False))
-    bus_velocity, bus_omega, camera_velocity, camera_omega = initial_motion(params, co_moving)
+    bus_velocity, bus_omega, camera_velocity, camera_omega = initial_motion(params, co_moving, spinning)
     bus_origin = bus_node_position(params)
     bus_body = bus_inertia(params).Translated(-bus_origin)
 

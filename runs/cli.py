@@ -12,7 +12,7 @@ from pathlib import Path
 
 from joints import CONNECTIONS
 from models.parameters import PARAMETERS, ParameterError, parse_assignments, parse_toml, resolve, to_toml
-from runs import outputs, plots, replay, simulate
+from runs import outputs, plots, replay, report, simulate
 from runs.cases import CASES
 
 
@@ -59,16 +59,24 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--overwrite", action="store_true", help="replace existing run folders")
         p.add_argument("--allow-unstable", action="store_true",
                        help="run magnetic gains whose closed loop is unstable under mag_sign")
+    p = sub.add_parser("paper", help="every case with every connection, then REPORT.md (the paper reproduced)")
+    p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
+    _add_parameter_options(p)
+    p.add_argument("--overwrite", action="store_true", help="rerun cases whose run folders exist")
+    p.add_argument("--allow-unstable", action="store_true",
+                   help="run magnetic gains whose closed loop is unstable under mag_sign")
+    p.add_argument("--publish", type=Path, metavar="DIR",
+                   help="also copy REPORT.md and its figures to DIR (the repository keeps docs/reproduction)")
     replay.add_commands(sub)
     return parser
 
 
 def _check_command(argv) -> None:
     """argparse's message for an unknown command lists the choices but suggests none."""
-    commands = ["list", "params", *CASES, *replay.COMMANDS]
+    commands = ["list", "params", "paper", *CASES, *replay.COMMANDS]
     if argv and not argv[0].startswith("-") and argv[0] not in commands:
         raise UsageError(f"unknown case or command '{argv[0]}'{_suggestion(argv[0], commands)} Cases: "
-                         f"{', '.join(CASES)}; commands: list, params, {', '.join(replay.COMMANDS)}")
+                         f"{', '.join(CASES)}; commands: list, params, paper, {', '.join(replay.COMMANDS)}")
 
 
 def _connections(choice: str) -> list[str]:
@@ -80,7 +88,7 @@ def _connections(choice: str) -> list[str]:
     return [choice]
 
 
-def _params(args) -> dict:
+def _params(args):
     """The resolved parameters: defaults, then the --params file, then --set."""
     overrides = {}
     if args.params is not None:
@@ -113,7 +121,7 @@ def _list() -> None:
 
 def _run_connection(case, connection, params, folder: Path, overwrite: bool) -> None:
     """One run, staged: its folder appears only when complete, summary.json written last."""
-    print(f"[{case.name}/{connection}] simulating {params[case.duration_parameter]:g} s ...", flush=True)
+    print(f"[{case.name}/{connection}] simulating {case.duration(params):g} s ...", flush=True)
     with outputs.staged_folder(folder, overwrite) as staging:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -126,9 +134,10 @@ def _run_connection(case, connection, params, folder: Path, overwrite: bool) -> 
         plots.camera_attitude_error({connection: staging}, staging / "plots" / "camera_attitude_error.png", title)
         outputs.write_summary(staging, case, connection, params, result)
     m = result.metrics
+    drift = (f", momentum drift L {m['angular_momentum_drift']:.1e}, P {m['linear_momentum_drift']:.1e}"
+             if "angular_momentum_drift" in m else "")
     print(f"[{case.name}/{connection}] done in {result.wall_time_s:.1f} s wall: camera attitude error "
-          f"max {m['camera_attitude_error_max_deg']:.3e} deg, momentum drift "
-          f"L {m['angular_momentum_drift']:.1e}, P {m['linear_momentum_drift']:.1e} -> {folder}")
+          f"max {m['camera_attitude_error_max_deg']:.3e} deg{drift} -> {folder}")
 
 
 def _aftermath(folder: Path, kept: list) -> str:
@@ -162,6 +171,22 @@ def _run_case(case, connections, params, out: Path, overwrite: bool) -> None:
     print(f"[{case.name}] comparison plots -> {comparison}")
 
 
+def _paper(params, out: Path, overwrite: bool, publish, argv) -> None:
+    """Run what is missing of every case and connection (finished runs with the same parameters
+    are reused, so an interrupted reproduction resumes), then write the report."""
+    for case in CASES.values():
+        pending = [c for c in CONNECTIONS
+                   if overwrite or not outputs.finished_with(outputs.run_folder(out, case.name, c), params)]
+        for connection in [c for c in CONNECTIONS if c not in pending]:
+            print(f"[{case.name}/{connection}] reusing {outputs.run_folder(out, case.name, connection)}")
+        if pending:
+            _run_case(case, pending, params, out, overwrite)
+    path = report.build(out, params, "python -m runs " + " ".join(argv))
+    print(f"report -> {path}")
+    if publish is not None:
+        print(f"report copied -> {report.publish(out, publish)}")
+
+
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
@@ -176,15 +201,21 @@ def main(argv=None) -> int:
         if args.command == "params":
             print(to_toml(params), end="")
             return 0
-        connections = _connections(args.connection)
+        connections = list(CONNECTIONS) if args.command == "paper" else _connections(args.connection)
         if not args.allow_unstable:
             unstable = _stability_problems(connections, params)
             if unstable:
                 raise ParameterError("\n".join(unstable))
-        _run_case(CASES[args.command], connections, params, args.out, args.overwrite)
+        if args.command == "paper":
+            _paper(params, args.out, args.overwrite, args.publish, argv)
+        else:
+            _run_case(CASES[args.command], connections, params, args.out, args.overwrite)
     except (ParameterError, UsageError, outputs.OutputError) as error:
         for line in str(error).splitlines():
             print(f"error: {line}", file=sys.stderr)
+        return 2
+    except OSError as error:        # e.g. --out names a file, or a folder that cannot be created
+        print(f"error: cannot write the results: {error}", file=sys.stderr)
         return 2
     except simulate.SimulationError as error:
         print(f"error: {error}", file=sys.stderr)

@@ -33,6 +33,15 @@ def check_destination(folder: Path, overwrite: bool) -> None:
                           "or --out DIR to write elsewhere")
 
 
+def finished_with(folder: Path, params) -> bool:
+    """Whether `folder` holds a finished run made with exactly these parameters."""
+    summary = folder / "summary.json"
+    if not summary.exists():
+        return False
+    stored = json.loads(summary.read_text()).get("parameters", {})
+    return stored == {k: _jsonable(v) for k, v in params.items()}
+
+
 @contextlib.contextmanager
 def staged_folder(folder: Path, overwrite: bool):
     """Yield a temporary folder; on success it replaces `folder`, on any error it is removed."""
@@ -43,9 +52,14 @@ def staged_folder(folder: Path, overwrite: bool):
         (staging / "sensors").mkdir()
         (staging / "plots").mkdir()
         yield staging
-        if folder.exists():
-            shutil.rmtree(folder)
-        staging.rename(folder)
+        staging.chmod(0o755)   # mkdtemp makes it private; a run folder is an ordinary folder
+        if folder.exists():    # --overwrite: swap, so a complete run is always in place
+            replaced = folder.with_name(staging.name.replace("incomplete", "replaced"))
+            folder.rename(replaced)
+            staging.rename(folder)
+            shutil.rmtree(replaced)
+        else:
+            staging.rename(folder)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise

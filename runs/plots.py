@@ -45,9 +45,58 @@ def camera_attitude_error(run_folders: dict, path: Path, title: str) -> Path:
     fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
     for connection, folder in run_folders.items():
         error = load_sensor(folder, "camera_attitude_error")
-        ax.semilogy(error[:, 0], error[:, 3], label=connection, **_STYLE.get(connection, {}))
+        moving = error[:, 3] > 0          # the ideal joint's error is exactly zero in maneuvers
+        if moving.any():
+            ax.semilogy(error[moving, 0], error[moving, 3], label=connection, **_STYLE.get(connection, {}))
     ax.set_xlabel("time [s]")
     ax.set_ylabel("camera attitude error [deg]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    ax.set_title(title)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def maneuver_profiles(params, path: Path) -> Path:
+    """Figs. 7 and 9: θ, ω, α of the sinusoidal and quintic maneuvers."""
+    import numpy as np
+
+    from models.maneuvers import profile
+
+    t = np.linspace(0.0, 40.0, 2001)
+    fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True, constrained_layout=True)
+    for name, style in (("sinusoidal", dict(color="tab:blue")), ("polynomial", dict(color="tab:orange", ls="--"))):
+        for ax, values in zip(axes, profile(name, params, vectorized=True)(t)):
+            ax.plot(t, np.degrees(values), label=name, **style)
+    for ax, label in zip(axes, ("θ [deg]", "ω [deg/s]", "α [deg/s²]")):
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend()
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Maneuver profiles (Figs. 7 and 9)")
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def tilt_spectrum(run_folders: dict, path: Path, title: str, start: float) -> Path:
+    """Amplitude spectrum of the camera tilt (about x and y, after `start`), log scale."""
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(8, 4), constrained_layout=True)
+    for connection, folder in run_folders.items():
+        error = load_sensor(folder, "camera_attitude_error")
+        quiet = error[error[:, 0] >= start]
+        if len(quiet) < 8:
+            continue                   # a run shorter than the window has no spectrum
+        tilt = quiet[:, 1:3] - quiet[:, 1:3].mean(axis=0)
+        amplitude = 2 * np.abs(np.fft.rfft(tilt, axis=0)) / len(tilt)
+        frequency = np.fft.rfftfreq(len(tilt), d=float(np.mean(np.diff(quiet[:, 0]))))
+        ax.semilogy(frequency[1:], np.hypot(amplitude[1:, 0], amplitude[1:, 1]), label=connection,
+                    **_STYLE.get(connection, {}))
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("tilt amplitude [deg]")
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     ax.set_title(title)

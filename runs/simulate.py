@@ -107,7 +107,8 @@ def assemble(case: Case, connection: str, params, sensor_dir=None) -> Model:
     """The satellite with `connection`, the case's drive and the sensors, assembled."""
     system = exu.SystemContainer()
     mbs = system.AddSystem()
-    bodies, attachment = satellite.build(mbs, params, CONNECTIONS[connection], sensor_dir)
+    bodies, attachment = satellite.build(mbs, params, CONNECTIONS[connection], sensor_dir,
+                                         case.spinning, case.co_moving)
     if case.drive is not None:
         case.drive(mbs, bodies, params)
     sensors = {**satellite.add_sensors(mbs, bodies, sensor_dir), **attachment.sensors}
@@ -140,7 +141,7 @@ def run(case: Case, connection: str, params, sensor_dir=None, progress=False,
     model = assemble(case, connection, params, sensor_dir)
     mbs = model.mbs
 
-    duration = params[case.duration_parameter]
+    duration = case.duration(params)
     solver_params = {**params, **model.connection.solver}
     settings = solver_settings(solver_params, duration, solution_file)
     if progress:
@@ -153,11 +154,12 @@ def run(case: Case, connection: str, params, sensor_dir=None, progress=False,
     except Exception as error:   # Exudyn raises for errors in user functions and linear solves
         if isinstance(error.__cause__, KeyboardInterrupt):      # Ctrl-C inside a user function
             raise KeyboardInterrupt from None
-        raise SimulationError(_stopped(where, solver, duration, _likely_cause(solver, params, error))) from None
+        cause = _likely_cause(solver, solver_params, error)
+        raise SimulationError(_stopped(where, solver, duration, cause)) from None
     if solver.output.simulationStoppedByUser:   # Exudyn's own Ctrl-C handler; returns success
         raise KeyboardInterrupt
     if not completed:
-        raise SimulationError(_stopped(where, solver, duration, _likely_cause(solver, params)))
+        raise SimulationError(_stopped(where, solver, duration, _likely_cause(solver, solver_params)))
     wall = time.perf_counter() - start
 
     problem = model.connection.problem()
@@ -171,7 +173,7 @@ def run(case: Case, connection: str, params, sensor_dir=None, progress=False,
         name, t = nonfinite
         raise SimulationError(f"{where}: sensor {name} is NaN or infinite from t = {t:.6g} s of "
                               f"{duration:g} s; likely cause: {_NONFINITE}")
-    metrics = {**summary_metrics(data, model.bodies, params), **model.connection.summarize(data)}
+    metrics = {**summary_metrics(data, model.bodies, params, case), **model.connection.summarize(data)}
     solver_info = {
         "type": "generalized-alpha (implicit)",
         "step_size_s": duration / settings.timeIntegration.numberOfSteps,

@@ -1,0 +1,211 @@
+"""The reproduction report: REPORT.md with the paper-versus-model table, the findings and the
+figures, built from finished run folders `<out>/<case>/<connection>/` (no simulation here)."""
+from __future__ import annotations
+
+import json
+import shutil
+import tempfile
+from pathlib import Path
+
+from models.paper_results import PAPER_RESULTS, POLYNOMIAL_COLLISIONS_FIRST_20_S
+from models.parameters import PARAMETERS
+from runs import plots
+from runs.cases import CASES
+from runs.outputs import load_sensor, run_folder
+
+REPORT = "REPORT.md"
+FACTOR = 3.0   # a reproduced number within this factor of the paper's counts as matching
+
+# Why a number is off, where it is: the parameter that drives it and what would match.
+EXPLANATIONS = {
+    ("polynomial", "clearance", "jitter_amplitude_deg"):
+        "our jitter is taken after the maneuver (t > 30 s, half the peak-to-peak tilt), where the "
+        "journal rattles inside the clearance; the paper's 0.04 deg is read from the collisions "
+        "during the maneuver. It is driven by restitution and the drive (MODEL-NOTES §4.7): with the "
+        "rigid prescription the journal keeps bouncing, a soft attitude control would let it settle.",
+    ("flywheel", "clearance", "jitter_amplitude_deg"):
+        "as stated, Eq. (14) gives 0.044 N m at 33 Hz, which moves the 2000 kg bus by ~1e-7 deg: "
+        "the journal never touches the bearing (contact_events 0), so there is no 0.01 deg "
+        "vibration (MODEL-NOTES §4.9). The initial state drives it: see the flywheel_spin variant.",
+    ("flywheel", "clearance", "dominant_frequency_hz"):
+        "no contact happens, so there is no impact-driven vibration; the spectrum holds only the "
+        "slow drift of the bus under the camera. The 0.4 Hz was not found in any variant.",
+    ("flywheel", "magnetic", "camera_attitude_error_max_deg"):
+        "as stated the torque is far too small for 4e-3 deg (MODEL-NOTES §4.9); the flywheel_spin "
+        "variant, which starts with the free case's spin, rings down from the same order as the "
+        "paper: the paper's curve probably contains that transient.",
+    ("flywheel", "magnetic", "camera_attitude_error_final_deg"):
+        "as for the maximum: the disturbance as stated is too small; see flywheel_spin.",
+}
+
+
+def _load(out: Path):
+    summaries = {}
+    for case in CASES:
+        for folder in sorted((out / case).glob("*/summary.json")):
+            summaries[(case, folder.parent.name)] = json.loads(folder.read_text())
+    return summaries
+
+
+def _format(value) -> str:
+    if value is None:
+        return "n/a"
+    return f"{value:.3g}" if abs(value) >= 1e-3 or value == 0 else f"{value:.2e}"
+
+
+def comparison_rows(summaries):
+    """(case, connection, metric, paper, ours, ratio, source) for every published number; the
+    flywheel numbers are compared with both flywheel cases (as stated, and with initial spin)."""
+    rows = []
+    for result in PAPER_RESULTS:
+        cases = ("flywheel", "flywheel_spin") if result.case == "flywheel" else (result.case,)
+        for case in cases:
+            summary = summaries.get((case, result.connection))
+            ours = summary["metrics"].get(result.metric) if summary else None
+            ratio = ours / result.value if ours is not None else None
+            rows.append((case, result.connection, result.metric, result.value, ours, ratio, result))
+    return rows
+
+
+def _within(ratio) -> bool:
+    return ratio is not None and 1 / FACTOR <= ratio <= FACTOR
+
+
+def _contacts_in(folder: Path, until: float) -> int:
+    """Separate contact episodes of the journal before `until`, from the sampled contact force."""
+    force = load_sensor(folder, "contact_force")
+    touching = (abs(force[force[:, 0] <= until, 1:4]) > 0).any(axis=1)
+    return int(touching[0]) + int(((~touching[:-1]) & touching[1:]).sum())
+
+
+def findings(summaries, out: Path) -> list[str]:
+    lines = []
+    for case in ("sinusoidal", "polynomial"):
+        mechanical, magnetic = summaries.get((case, "clearance")), summaries.get((case, "magnetic"))
+        if mechanical and magnetic:
+            ratio = (mechanical["metrics"]["camera_attitude_error_max_deg"]
+                     / magnetic["metrics"]["camera_attitude_error_max_deg"])
+            verdict = "holds" if ratio >= 100 else "does not hold"
+            lines.append(f"- {case}: the mechanical bearing's largest camera error is {ratio:.0f}x the "
+                         f"magnetic bearing's (paper: orders of magnitude) -- {verdict}.")
+    polynomial = summaries.get(("polynomial", "clearance"))
+    if polynomial:
+        episodes = _contacts_in(run_folder(out, "polynomial", "clearance"), 20.0)
+        lines.append(f"- polynomial, mechanical: {episodes} separate contact episodes in the first 20 s "
+                     f"at the 10 ms sampling of contact_force ({polynomial['metrics']['contact_events_total']} "
+                     f"contact onsets over the run, counted every step); the paper sees "
+                     f"{POLYNOMIAL_COLLISIONS_FIRST_20_S} collisions in its curve -- collisions are "
+                     f"{'visible' if episodes else 'not visible'}.")
+    for case in ("flywheel", "flywheel_spin"):
+        mechanical, magnetic = summaries.get((case, "clearance")), summaries.get((case, "magnetic"))
+        if mechanical and magnetic:
+            m, c = magnetic["metrics"], mechanical["metrics"]
+            lines.append(f"- {case}: magnetic error {m['camera_attitude_error_max_deg']:.2e} deg falling to "
+                         f"{m['camera_attitude_error_final_deg']:.2e} deg; mechanical jitter "
+                         f"{c['jitter_peak_to_peak_deg']:.2e} deg peak to peak with "
+                         f"{c['contact_events_total']} contact onsets.")
+    return lines
+
+
+def _figures(summaries, out: Path, figures: Path, params) -> list[tuple[str, str]]:
+    """Write the figures; returns (file name, caption) pairs."""
+    made = []
+
+    def folders(case):
+        return {c: run_folder(out, case, c) for (k, c) in summaries if k == case}
+
+    if folders("free"):
+        plots.spacecraft_attitude(folders("free"), figures / "fig06_free_spacecraft_attitude.png",
+                                  "Free-floating satellite (Sec. 4.2, Fig. 6)")
+        made.append(("fig06_free_spacecraft_attitude.png",
+                     "Fig. 6: spacecraft attitude angles and angular velocities, free-floating case."))
+    plots.maneuver_profiles(params, figures / "fig07_09_maneuver_profiles.png")
+    made.append(("fig07_09_maneuver_profiles.png", "Figs. 7 and 9: the two maneuver profiles."))
+    for case, number in (("sinusoidal", "08"), ("polynomial", "10"), ("flywheel", "11"), ("flywheel_spin", "11")):
+        if folders(case):
+            name = f"fig{number}_{case}_camera_attitude_error.png"
+            plots.camera_attitude_error(folders(case), figures / name, f"{case}: camera attitude error")
+            made.append((name, f"Fig. {int(number)}: camera attitude error relative to the bus, {case} case."))
+    for case in ("flywheel", "flywheel_spin"):
+        if folders(case):
+            name = f"fig11_{case}_spectrum.png"
+            plots.tilt_spectrum(folders(case), figures / name, f"{case}: spectrum of the camera tilt after 1 s",
+                                CASES[case].quiet_from(params))
+            made.append((name, f"Spectrum of the camera tilt, {case} case."))
+    return made
+
+
+def _stills(summaries, out: Path, figures: Path) -> list[tuple[str, str]]:
+    from runs.replay import render_still
+
+    made = []
+    for case in CASES:
+        if (case, "clearance") in summaries:
+            name = f"still_{case}_clearance.png"
+            render_still(run_folder(out, case, "clearance"), figures / name, size=(960, 540), scale=200.0)
+            made.append((name, f"{case}, mechanical bearing, final state, camera motion relative to the bus x200."))
+    return made
+
+
+def build(out: Path, params, command: str) -> Path:
+    """Write `out`/REPORT.md and `out`/figures/ from the finished runs under `out`."""
+    summaries = _load(out)
+    figures = out / "figures"
+    figures.mkdir(parents=True, exist_ok=True)
+    made = _figures(summaries, out, figures, params) + _stills(summaries, out, figures)
+    rows = comparison_rows(summaries)
+    changed = [f"`{name} = {value!r}`" for name, value in params.items() if value != PARAMETERS[name].value]
+    lines = [
+        "# Reproduction of Bai, Deng & Pan, Aerospace 2025, 12, 497",
+        "",
+        f"Generated by `{command}`; every run's parameters and versions are in its `summary.json`.",
+        f"Parameters changed from the defaults: {', '.join(changed) or 'none'}.",
+        "",
+        "## The paper's numbers and ours",
+        "",
+        f"Ratio = ours / paper; within a factor of {FACTOR:g} counts as reproduced. `flywheel_spin` is "
+        "the MODEL-NOTES §4.9 variant of the flywheel case, compared with the same published numbers.",
+        "",
+        "| case | connection | quantity | paper | ours | ratio | |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for case, connection, metric, paper, ours, ratio, result in rows:
+        mark = "yes" if _within(ratio) else "**no**"
+        lines.append(f"| {case} | {connection} | {metric} [{result.unit}] | {_format(paper)} | "
+                     f"{_format(ours)} | {_format(ratio)} | {mark} |")
+    misses = [(case, connection, metric) for case, connection, metric, _, _, ratio, _ in rows
+              if case != "flywheel_spin" and not _within(ratio)]
+    lines += ["", "## Findings", "", *findings(summaries, out), ""]
+    if misses:
+        lines += ["## Where we differ, and why", ""]
+        lines += [f"- {case}/{connection}, {metric}: {EXPLANATIONS.get((case, connection, metric), 'not analysed yet.')}"
+                  for case, connection, metric in misses]
+        lines.append("")
+    lines += ["## Runs", "", "| case | connection | simulated [s] | wall [s] | steps | camera error max [deg] |",
+              "|---|---|---|---|---|---|"]
+    for (case, connection), summary in summaries.items():
+        lines.append(f"| {case} | {connection} | {summary['simulated_time_s']:g} | {summary['wall_time_s']:.1f} | "
+                     f"{summary['solver']['steps']} | {_format(summary['metrics']['camera_attitude_error_max_deg'])} |")
+    lines += ["", "## Figures", ""]
+    lines += [f"![{caption}](figures/{name})\n\n{caption}\n" for name, caption in made]
+    report = out / REPORT
+    report.write_text("\n".join(lines) + "\n")
+    return report
+
+
+def publish(out: Path, destination: Path) -> Path:
+    """Copy REPORT.md and figures/ to `destination`, replacing an earlier copy only when the new
+    one is complete."""
+    destination.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{destination.name}.incomplete-", dir=destination.parent))
+    shutil.copy2(out / REPORT, staging / REPORT)
+    shutil.copytree(out / "figures", staging / "figures")
+    staging.chmod(0o755)
+    if destination.exists():
+        old = destination.with_name(staging.name.replace("incomplete", "replaced"))
+        destination.rename(old)
+        staging.rename(destination)
+        shutil.rmtree(old)
+    else:
+        staging.rename(destination)
+    return destination
