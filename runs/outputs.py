@@ -42,6 +42,19 @@ def finished_with(folder: Path, params) -> bool:
     return stored == {k: _jsonable(v) for k, v in params.items()}
 
 
+def move_into_place(staging: Path, folder: Path) -> None:
+    """Rename the complete `staging` folder to `folder`; an existing `folder` is swapped out
+    first and deleted after, so a complete version is in place at every moment."""
+    staging.chmod(0o755)   # mkdtemp makes it private; a result folder is an ordinary folder
+    if folder.exists():
+        replaced = folder.with_name(staging.name.replace("incomplete", "replaced"))
+        folder.rename(replaced)
+        staging.rename(folder)
+        shutil.rmtree(replaced)
+    else:
+        staging.rename(folder)
+
+
 @contextlib.contextmanager
 def staged_folder(folder: Path, overwrite: bool):
     """Yield a temporary folder; on success it replaces `folder`, on any error it is removed."""
@@ -52,14 +65,7 @@ def staged_folder(folder: Path, overwrite: bool):
         (staging / "sensors").mkdir()
         (staging / "plots").mkdir()
         yield staging
-        staging.chmod(0o755)   # mkdtemp makes it private; a run folder is an ordinary folder
-        if folder.exists():    # --overwrite: swap, so a complete run is always in place
-            replaced = folder.with_name(staging.name.replace("incomplete", "replaced"))
-            folder.rename(replaced)
-            staging.rename(folder)
-            shutil.rmtree(replaced)
-        else:
-            staging.rename(folder)
+        move_into_place(staging, folder)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise

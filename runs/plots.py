@@ -14,6 +14,18 @@ _STYLE = {"ideal": dict(color="k", lw=1.6), "clearance": dict(color="tab:red", l
           "magnetic": dict(color="tab:blue", lw=0.8)}
 
 
+def _save_log_plot(fig, ax, path: Path, title: str, xlabel: str, ylabel: str) -> Path:
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3, which="both")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend()
+    ax.set_title(title)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
 def spacecraft_attitude(run_folders: dict, path: Path, title: str) -> Path:
     """Fig. 6 layout: bus attitude angles (left) and angular velocities (right), x/y/z rows,
     one curve per connection in `run_folders` (connection -> folder)."""
@@ -48,14 +60,7 @@ def camera_attitude_error(run_folders: dict, path: Path, title: str) -> Path:
         moving = error[:, 3] > 0          # the ideal joint's error is exactly zero in maneuvers
         if moving.any():
             ax.semilogy(error[moving, 0], error[moving, 3], label=connection, **_STYLE.get(connection, {}))
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("camera attitude error [deg]")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend()
-    ax.set_title(title)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _save_log_plot(fig, ax, path, title, "time [s]", "camera attitude error [deg]")
 
 
 def maneuver_profiles(params, path: Path) -> Path:
@@ -95,11 +100,4 @@ def tilt_spectrum(run_folders: dict, path: Path, title: str, start: float) -> Pa
         frequency = np.fft.rfftfreq(len(tilt), d=float(np.mean(np.diff(quiet[:, 0]))))
         ax.semilogy(frequency[1:], np.hypot(amplitude[1:, 0], amplitude[1:, 1]), label=connection,
                     **_STYLE.get(connection, {}))
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("tilt amplitude [deg]")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend()
-    ax.set_title(title)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _save_log_plot(fig, ax, path, title, "frequency [Hz]", "tilt amplitude [deg]")

@@ -11,7 +11,7 @@ from models.paper_results import PAPER_RESULTS, POLYNOMIAL_COLLISIONS_FIRST_20_S
 from models.parameters import PARAMETERS
 from runs import plots
 from runs.cases import CASES
-from runs.outputs import load_sensor, run_folder
+from runs.outputs import load_sensor, move_into_place, run_folder
 
 REPORT = "REPORT.md"
 FACTOR = 3.0   # a reproduced number within this factor of the paper's counts as matching
@@ -200,12 +200,5 @@ def publish(out: Path, destination: Path) -> Path:
     staging = Path(tempfile.mkdtemp(prefix=f".{destination.name}.incomplete-", dir=destination.parent))
     shutil.copy2(out / REPORT, staging / REPORT)
     shutil.copytree(out / "figures", staging / "figures")
-    staging.chmod(0o755)
-    if destination.exists():
-        old = destination.with_name(staging.name.replace("incomplete", "replaced"))
-        destination.rename(old)
-        staging.rename(destination)
-        shutil.rmtree(old)
-    else:
-        staging.rename(destination)
+    move_into_place(staging, destination)
     return destination
