@@ -10,6 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402  (backend first: runs on machines 
 
 from runs.outputs import load_sensor  # noqa: E402
 
+ERROR_FLOOR_DEG = 1e-9   # lower limit of the log plots of attitude error (3.6 µarcsec)
 _STYLE = {"ideal": dict(color="k", lw=1.6), "clearance": dict(color="tab:red", lw=0.8),
           "magnetic": dict(color="tab:blue", lw=0.8)}
 
@@ -60,6 +61,8 @@ def camera_attitude_error(run_folders: dict, path: Path, title: str) -> Path:
         moving = error[:, 3] > 0          # the ideal joint's error is exactly zero in maneuvers
         if moving.any():
             ax.semilogy(error[moving, 0], error[moving, 3], label=connection, **_STYLE.get(connection, {}))
+    if ax.get_ylim()[0] < ERROR_FLOOR_DEG:   # below it: the ideal joint's round-off, not physics
+        ax.set_ylim(bottom=ERROR_FLOOR_DEG)
     return _save_log_plot(fig, ax, path, title, "time [s]", "camera attitude error [deg]")
 
 
