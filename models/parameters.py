@@ -244,6 +244,12 @@ def parse_toml(text: str, source: str) -> dict:
         table = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:   # its message gives line and column
         raise ParameterError(f"{source}: malformed TOML: {error}") from None
+    return parse_table(table, source)
+
+
+def parse_table(table: Mapping, source: str) -> dict:
+    """Typed overrides from an already parsed TOML table (a sweep file holds its parameters
+    beside a [sweep] table); messages as parse_toml's."""
     overrides, problems = {}, []
     for name, value in table.items():
         try:

@@ -177,6 +177,11 @@ def _paper(params, out: Path, overwrite: bool, publish, argv) -> None:
     for case in CASES.values():
         pending = [c for c in CONNECTIONS
                    if overwrite or not outputs.finished_with(outputs.run_folder(out, case.name, c), params)]
+        for connection in pending:
+            if not overwrite and outputs.run_folder(out, case.name, connection).exists():
+                raise outputs.OutputError(
+                    f"{outputs.run_folder(out, case.name, connection)} holds a run made with other "
+                    "parameters (or unfinished); pass --overwrite to rerun it or --out DIR to write elsewhere")
         for connection in [c for c in CONNECTIONS if c not in pending]:
             print(f"[{case.name}/{connection}] reusing {outputs.run_folder(out, case.name, connection)}")
         if pending:
