@@ -1,63 +1,145 @@
 """Exudyn adapter shared by the force-law bearings (magnetic, clearance).
 
 Each bearing is one rigid-body spring-damper connector between the bus (housing, marker 0) and
-the camera (rotor, marker 1) whose Python user function evaluates a pure force law of the
-rotor's displacement and velocity in the housing frame. The non-intrinsic formulation is used:
-the intrinsic one scales offsets by (φ/2)/sin(φ/2) under relative spin φ (MODEL-NOTES §5).
+the camera (rotor, marker 1) that evaluates a pure force law of the rotor's displacement and
+velocity in the housing frame, in one of three ways (parameter force_law):
+    python    a Python user function calling the law: the readable reference, and the slowest,
+              since the interpreter runs in every residual evaluation (about five per step);
+    symbolic  the same law recorded once as an exudyn.symbolic expression tree, run in C++;
+    builtin   Exudyn's own linear spring-damper, for a law that is linear (the speed reference).
+The non-intrinsic formulation is used: the intrinsic one scales offsets by (φ/2)/sin(φ/2) under
+relative spin φ (MODEL-NOTES §5).
 
 The connector applies the rotor force f at the rotor marker and its reaction -f at the housing
 marker, u = (rotor - housing point) apart. A bearing's reaction on the housing acts through the
 rotor's point (magnetic flux, or contact normal, passes through the journal centre), so the bus
-also carries the moment -u x f. Without it the pair creates angular momentum of order u x f
-(1e-5 of the free case's, MODEL-NOTES §5).
+also carries the moment -u x f (ReactionMoment). Without it the pair creates angular momentum of
+order u x f (1e-5 of the free case's, MODEL-NOTES §5).
 """
 from __future__ import annotations
 
 import numpy as np
 
 
+def _reaction(u, f) -> tuple:
+    """-u x f: the moment on the housing of the rotor force f acting at offset u (plain floats)."""
+    fx, fy, fz = f
+    return (u[2] * fy - u[1] * fz, u[0] * fz - u[2] * fx, u[1] * fx - u[0] * fy)
+
+
 class BearingConnector:
     """A connector at body-frame `position` applying force(u, v) -> (fx, fy, fz), the force on
-    the rotor in the housing frame. `index` is the Exudyn object, `offset_sensor` stores the
+    the rotor in the housing frame, evaluated as params["force_law"] says: `force` in Python;
+    `symbolic_force`, the same law on exudyn.symbolic values (default `force`, for a law of
+    plain arithmetic), recorded once; or for 'builtin' the law's `linear` = (stiffness, damping)
+    per housing axis [N/m, N s/m]. `index` is the Exudyn object, `offset_sensor` stores the
     rotor's displacement relative to the housing (m, housing frame), and `reaction` is -u x f
-    of the latest force evaluation, for the bus moment (add_reaction_moment)."""
+    of the latest Python evaluation, for the bus moment (ReactionMoment)."""
 
-    def __init__(self, mbs, bodies, params, position, force):
+    def __init__(self, mbs, bodies, params, position, force, symbolic_force=None, linear=None):
         import exudyn as exu
         import exudyn.itemInterface as items
 
         self.force = force
+        self.force_law = params["force_law"]
         self.reaction = (0.0, 0.0, 0.0)
+        self.symbolic = None      # the recorded function: the connector uses it without owning it
         position = np.asarray(position, dtype=float)
+        options = {}
+        if self.force_law == "python":
+            options["springForceTorqueUserFunction"] = self._spring_force
+        elif self.force_law == "builtin":
+            if linear is None:
+                raise ValueError("force_law = builtin needs a linear law (stiffness, damping)")
+            stiffness, damping = linear
+            options.update(stiffness=np.diag([*stiffness, 0.0, 0.0, 0.0]),
+                           damping=np.diag([*damping, 0.0, 0.0, 0.0]))
         self.index = mbs.CreateRigidBodySpringDamper(
             itemNumbers=[bodies.bus, bodies.camera],
             localPosition0=list(position - bodies.bus_origin),
             localPosition1=list(position - np.asarray(params["camera_centroid"])),
-            useGlobalFrame=False, useIntrinsicFormulation=False,
-            springForceTorqueUserFunction=self._spring_force, show=False)
+            useGlobalFrame=False, useIntrinsicFormulation=False, show=False, **options)
+        if self.force_law == "symbolic":
+            self.symbolic = _record_symbolic(mbs, self.index, symbolic_force or force)
+            mbs.SetObjectParameter(self.index, "springForceTorqueUserFunction", self.symbolic)
         self.offset_sensor = mbs.AddSensor(items.SensorObject(
             objectNumber=self.index, storeInternal=True, writeToFile=False,
             outputVariableType=exu.OutputVariableType.DisplacementLocal))
 
     def _spring_force(self, mbs, t, item, u, rotation, v, angular_velocity, stiffness, damping,
                       rot0, rot1, offset):
-        fx, fy, fz = self.force(u, v)
-        self.reaction = (u[2] * fy - u[1] * fz, u[0] * fz - u[2] * fx, u[1] * fx - u[0] * fy)
-        return [-fx, -fy, -fz, 0.0, 0.0, 0.0]  # the connector expects the restoring force
+        f = self.force(u, v)
+        self.reaction = _reaction(u, f)
+        return [-f[0], -f[1], -f[2], 0.0, 0.0, 0.0]  # the connector expects the restoring force
 
 
-def add_reaction_moment(mbs, bus_node, connectors) -> None:
-    """One body-fixed torque on the bus: the sum of the connectors' reaction moments.
+def _record_symbolic(mbs, connector, force):
+    """`force` recorded as the connector's symbolic spring function: it is called once, here,
+    on symbolic arguments, so it must build its branches with IfThenElse / max, not `if`."""
+    from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
-    They are those of each connector's latest evaluation, which within a converged Newton
-    iteration differ from the final state by less than the solver tolerance; recomputing them
-    here would cost six output queries per residual, 40 % of a clearance run."""
-    import exudyn.itemInterface as items
+    # the recorder requires exactly these argument names and their number
+    def spring(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness,
+               damping, rotJ0, rotJ1, offset):
+        fx, fy, fz = force(displacement, velocity)
+        return [-fx, -fy, -fz, 0.0, 0.0, 0.0]
 
-    def reaction_moment(mbs_, t, load):
-        return [sum(c.reaction[0] for c in connectors), sum(c.reaction[1] for c in connectors),
-                sum(c.reaction[2] for c in connectors)]
+    return CreateSymbolicUserFunction(mbs, spring, "springForceTorqueUserFunction", connector)
 
-    marker = mbs.AddMarker(items.MarkerNodeRigid(nodeNumber=bus_node))
-    mbs.AddLoad(items.LoadTorqueVector(markerNumber=marker, bodyFixed=True,
-                                       loadVectorUserFunction=reaction_moment))
+
+def connector_states(mbs, connectors) -> list:
+    """(u, v) of each connector, housing frame, as lists of floats (arithmetic on numpy
+    scalars would cost the step hooks several times more). Connectors report the current
+    configuration only; before a step's Newton iteration it is still the last accepted step's."""
+    import exudyn as exu
+
+    displacement, velocity = exu.OutputVariableType.DisplacementLocal, exu.OutputVariableType.VelocityLocal
+    return [(mbs.GetObjectOutput(c.index, displacement).tolist(), mbs.GetObjectOutput(c.index, velocity).tolist())
+            for c in connectors]
+
+
+class ReactionMoment:
+    """One body-fixed torque on the bus: the sum of the connectors' reaction moments -u x f.
+
+    Python connectors: the sum of each connector's latest evaluation, which within a converged
+    Newton iteration differs from the final state by less than the solver tolerance;
+    recomputing it in the load would cost six output queries per residual, 40 % of a clearance
+    run. Compiled connectors (symbolic, builtin) run no Python to cache it in, and Exudyn has no
+    compiled load that reads two bodies (a symbolic ObjectGenericODE2 could, but indexing a
+    symbolic vector of more than 7 entries crashes Exudyn 1.13.6). So for them `held` is true:
+    the moment of the state at the start of each step is computed with the Python law and held
+    through the step (`start_step`, called by a pre-step hook). Its impulse lags by one step, an
+    error that telescopes instead of accumulating (README, Speed)."""
+
+    def __init__(self, mbs, bus_node, connectors):
+        import exudyn.itemInterface as items
+
+        self.mbs, self.connectors = mbs, connectors
+        self.held = any(c.force_law != "python" for c in connectors)
+        self.moment = [0.0, 0.0, 0.0]      # the held moment
+        marker = mbs.AddMarker(items.MarkerNodeRigid(nodeNumber=bus_node))
+        if self.held:
+            self.load = mbs.AddLoad(items.LoadTorqueVector(markerNumber=marker, bodyFixed=True,
+                                                           loadVector=[0.0, 0.0, 0.0]))
+            return
+
+        def reaction_moment(mbs_, t, load):
+            return [sum(c.reaction[0] for c in connectors), sum(c.reaction[1] for c in connectors),
+                    sum(c.reaction[2] for c in connectors)]
+
+        self.load = mbs.AddLoad(items.LoadTorqueVector(markerNumber=marker, bodyFixed=True,
+                                                       loadVectorUserFunction=reaction_moment))
+
+    def start_step(self, states, loaded=None) -> None:
+        """With `held`, hold the moment of `states` ((u, v) per connector, start of the step);
+        `loaded`, a flag per connector, may tell which can carry a force (a clearance contact
+        that is open cannot), so that the others' laws need not be evaluated."""
+        if not self.held:
+            return
+        moment = [0.0, 0.0, 0.0]
+        for c, (u, v), carries in zip(self.connectors, states, loaded or [True] * len(states)):
+            if carries:
+                moment = [m + r for m, r in zip(moment, _reaction(u, c.force(u, v)))]
+        if moment != self.moment:
+            self.mbs.SetLoadParameter(self.load, "loadVector", moment)
+            self.moment = moment

@@ -7,7 +7,11 @@ law (Sec. 2.2, MODEL-NOTES §1)
 
     F_n = K δ^n (1 + 3(1 - e²)/4 · δ̇/δ̇⁻),   K = 4 / (3π(σ_i + σ_j)) · sqrt(R_i R_j / (R_i - R_j))
 
-with δ̇⁻ the normal velocity at contact onset, held for that contact (ImpactMemory).
+with δ̇⁻ the normal velocity at contact onset, held for that contact (ImpactMemory). The law is
+written twice from the same ContactLaw: in plain Python (the readable reference, force_law =
+python) and as exudyn.symbolic expressions (force_law = symbolic), where the branches become
+IfThenElse / max and δ̇⁻ is a named variable set once per step. It is not linear, so it has no
+built-in Exudyn connector (force_law = builtin is refused: parameter_problems).
 """
 from __future__ import annotations
 
@@ -16,11 +20,14 @@ import math
 from dataclasses import dataclass, field
 
 from joints.attachment import Attachment
-from joints.bearing import BearingConnector, add_reaction_moment
+from joints.bearing import BearingConnector, ReactionMoment, connector_states
 from models.geometry import bearing_center, radial_bearing_positions
+from models.parameters import ParameterError
 
 # contacts, in this order: the two radial support planes, then the upper and lower thrust face
 CONTACTS = ("radial_lower", "radial_upper", "axial_upper", "axial_lower")
+# the force_law values this connection runs with: the contact law is not linear, so no builtin
+FORCE_LAWS = ("symbolic", "python")
 
 
 def material_compliance(youngs_modulus: float, poisson_ratio: float) -> float:
@@ -44,6 +51,15 @@ def ln_force(penetration, rate, impact_velocity, stiffness, restitution, exponen
         return 0.0
     hysteresis = 1.0 + 0.75 * (1.0 - restitution**2) * rate / impact_velocity
     return max(stiffness * penetration**exponent * hysteresis, 0.0)
+
+
+def ln_force_expression(sym, penetration, rate, impact_velocity, stiffness, restitution, exponent=1.5):
+    """ln_force on exudyn.symbolic values (`sym` = exudyn.symbolic), for a symbolic user
+    function: it is recorded once, so its branches are IfThenElse and max (a Python `if`
+    would record one branch only)."""
+    hysteresis = 1.0 + 0.75 * (1.0 - restitution**2) * rate / impact_velocity
+    return sym.IfThenElse(penetration > 0.0, sym.max(stiffness * penetration**exponent * hysteresis, 0.0),
+                          sym.Real(0.0))
 
 
 def hertz_impact(mass, stiffness, velocity, exponent=1.5):
@@ -85,6 +101,31 @@ class ContactLaw:
     def force(self, penetration, rate, impact_velocity):
         return ln_force(penetration, rate, max(impact_velocity, self.min_impact_velocity),
                         self.stiffness, self.restitution, self.exponent)
+
+    def expression(self, sym, penetration, rate, impact_velocity):
+        """force on exudyn.symbolic values (ln_force_expression)."""
+        return ln_force_expression(sym, penetration, rate, sym.max(impact_velocity, self.min_impact_velocity),
+                                   self.stiffness, self.restitution, self.exponent)
+
+
+def radial_force_expression(sym, law: ContactLaw, u, v, clearance, impact_velocity):
+    """ClearanceBearing.radial_force on exudyn.symbolic values (radial_gap, then the contact
+    force along the normal); each component is selected only where touching, where the
+    eccentricity that divides is at least the clearance (it is exactly 0 at the start)."""
+    eccentricity = sym.sqrt(u[0] * u[0] + u[1] * u[1])
+    penetration = eccentricity - clearance
+    force = law.expression(sym, penetration, (u[0] * v[0] + u[1] * v[1]) / eccentricity, impact_velocity)
+    zero = sym.Real(0.0)
+    return (sym.IfThenElse(penetration > 0.0, -force * u[0] / eccentricity, zero),
+            sym.IfThenElse(penetration > 0.0, -force * u[1] / eccentricity, zero), zero)
+
+
+def axial_force_expression(sym, law: ContactLaw, u, v, clearance, impact_upper, impact_lower):
+    """ClearanceBearing.axial_force on exudyn.symbolic values."""
+    (upper, upper_rate), (lower, lower_rate) = axial_gaps(u[2], v[2], clearance)
+    zero = sym.Real(0.0)
+    return zero, zero, (law.expression(sym, lower, lower_rate, impact_lower)
+                        - law.expression(sym, upper, upper_rate, impact_upper))
 
 
 def contact_law(params) -> ContactLaw:
@@ -148,14 +189,24 @@ class ClearanceBearing:
         return 0.0, 0.0, (self.law.force(lower, lower_rate, self.memory.approach[3])
                           - self.law.force(upper, upper_rate, self.memory.approach[2]))
 
+    def force_expressions(self, sym, impact_velocities):
+        """radial_force of each plane and axial_force as functions of exudyn.symbolic (u, v),
+        with `impact_velocities` (δ̇⁻ per contact in CONTACTS order, named symbolic values set
+        from the memory once per step) in place of the memory."""
+        law, radial, axial = self.law, self.radial_clearance, self.axial_clearance
+        return (lambda u, v: radial_force_expression(sym, law, u, v, radial, impact_velocities[0]),
+                lambda u, v: radial_force_expression(sym, law, u, v, radial, impact_velocities[1]),
+                lambda u, v: axial_force_expression(sym, law, u, v, axial, *impact_velocities[2:]))
+
     def gaps(self, radial_states, axial_state):
         """[(penetration, rate), ...] in CONTACTS order, from (u, v) of each connector."""
         gaps = [radial_gap(u, v, self.radial_clearance)[::3] for u, v in radial_states]
         u, v = axial_state
         return gaps + list(axial_gaps(u[2], v[2], self.axial_clearance))
 
-    def record_step(self, radial_states, axial_state, t):
-        for index, (penetration, rate) in enumerate(self.gaps(radial_states, axial_state)):
+    def record_step(self, gaps, t):
+        """Update the memory with the `gaps` (as gaps() returns them) of the state at time `t`."""
+        for index, (penetration, rate) in enumerate(gaps):
             force = self.law.force(penetration, rate, self.memory.approach[index])
             self.memory.update(index, penetration, rate, force, t)
 
@@ -173,6 +224,14 @@ class ClearanceBearing:
         }
 
 
+def parameter_problems(params) -> list[str]:
+    """Why this connection cannot run with `params` at all, one line per cause (empty if it can)."""
+    if params["force_law"] not in FORCE_LAWS:
+        return [f"force_law = {params['force_law']}: the clearance bearing's contact law is not linear, "
+                f"so Exudyn has no built-in connector for it; choose force_law = {' or '.join(FORCE_LAWS)}"]
+    return []
+
+
 def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
     """Connectors at the two support planes and at the thrust bearing (joints.bearing), the
     reaction moment, the impact memory and the step control, and two sensor files:
@@ -180,39 +239,46 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
     import exudyn as exu
     from models.satellite import add_user_sensor
 
+    problems = parameter_problems(params)
+    if problems:
+        raise ParameterError("\n".join(problems))
     bearing = ClearanceBearing(params)
     lower, upper = radial_bearing_positions(params)
     forces = (functools.partial(bearing.radial_force, 0), functools.partial(bearing.radial_force, 1),
               bearing.axial_force)
+    # symbolic law: δ̇⁻ of each contact as a named value, set from the memory at each step start
+    impact_velocities = (tuple(exu.symbolic.Real(f"impact_velocity_{name}", 0.0) for name in CONTACTS)
+                         if params["force_law"] == "symbolic" else ())
+    expressions = (bearing.force_expressions(exu.symbolic, impact_velocities) if impact_velocities
+                   else (None, None, None))
     sensors, connectors = {}, []
-    for name, position, force in zip(("radial_lower", "radial_upper", "axial"),
-                                     (lower, upper, bearing_center(params)), forces):
-        connector = BearingConnector(mbs, bodies, params, position, force)
+    for name, position, force, expression in zip(("radial_lower", "radial_upper", "axial"),
+                                                 (lower, upper, bearing_center(params)), forces, expressions):
+        connector = BearingConnector(mbs, bodies, params, position, force, expression)
         sensors[f"journal_{name}_offset"] = connector.offset_sensor
         connectors.append(connector)
-    add_reaction_moment(mbs, bodies.bus_node, connectors)
-
-    displacement, velocity = exu.OutputVariableType.DisplacementLocal, exu.OutputVariableType.VelocityLocal
+    reaction = ReactionMoment(mbs, bodies.bus_node, connectors)
     start_of_step = exu.ConfigurationType.StartOfStep
-
-    def connector_states(mbs_):
-        # connectors report the current configuration only; before a step's Newton iteration
-        # it is still the state of the last accepted step
-        return [(mbs_.GetObjectOutput(c.index, displacement), mbs_.GetObjectOutput(c.index, velocity))
-                for c in connectors]
-
     step = _StepControl(bearing, params)
-    mbs.SetPreStepUserFunction(lambda mbs_, t: step.start(connector_states(mbs_),
-                                                          mbs_.systemData.GetTime(start_of_step)))
+
+    def pre_step(mbs_, t):
+        states, gaps = step.start(mbs_.systemData.GetTime(start_of_step), lambda: connector_states(mbs_, connectors))
+        for variable, value in zip(impact_velocities, bearing.memory.approach):
+            variable.SetValue(value)
+        touching = [penetration > 0.0 for penetration, _ in gaps]
+        reaction.start_step(states, (touching[0], touching[1], touching[2] or touching[3]))
+        return step.failure is None   # False stops the solver
+
+    mbs.SetPreStepUserFunction(pre_step)
     mbs.SetPostNewtonUserFunction(lambda mbs_, t: step.check(t, t - mbs_.systemData.GetTime(start_of_step),
-                                                             connector_states(mbs_)))
+                                                             connector_states(mbs_, connectors)))
 
     def journal_offset(mbs_, t, inputs, factors, configuration):
-        (ul, _), (uu, _), (ua, _) = connector_states(mbs_)
+        (ul, _), (uu, _), (ua, _) = connector_states(mbs_, connectors)
         return [math.hypot(ul[0], ul[1]), math.hypot(uu[0], uu[1]), ua[2]]
 
     def contact_force(mbs_, t, inputs, factors, configuration):
-        (ul, vl), (uu, vu), (ua, va) = connector_states(mbs_)
+        (ul, vl), (uu, vu), (ua, va) = connector_states(mbs_, connectors)
         return [math.hypot(*bearing.radial_force(0, ul, vl)[:2]),
                 math.hypot(*bearing.radial_force(1, uu, vu)[:2]), bearing.axial_force(ua, va)[2]]
 
@@ -221,7 +287,8 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
     solver = {"newton_relative_tolerance": params["clearance_newton_relative_tolerance"],
               "newton_absolute_tolerance": params["clearance_newton_absolute_tolerance"]}
     return Attachment(sensors, lambda sensor_data: bearing.summary(), step.problem, solver,
-                      step_control="step_size in free flight, contact_steps_per_impact per contact")
+                      step_control="step_size in free flight, contact_steps_per_impact per contact",
+                      keep=(*impact_velocities, *(c.symbolic for c in connectors if c.symbolic is not None)))
 
 
 class _StepControl:
@@ -232,7 +299,9 @@ class _StepControl:
     flight at most half the time the closest gap needs to close, and `step_size` far from
     contact. A step longer than that is repeated with the shorter one (Exudyn's recommended
     step size after Newton); the impact memory is updated at the start of every step, i.e.
-    once per accepted step."""
+    once per accepted step. The state and gaps of a step that `check` accepts are kept for
+    the start of the next one: it is the same state, and querying it again costs a tenth of a
+    compiled run."""
 
     def __init__(self, bearing: ClearanceBearing, params):
         self.bearing = bearing
@@ -242,23 +311,29 @@ class _StepControl:
         self.steps_per_period = params["contact_steps_per_period"]
         self.penetration_limit = params["contact_penetration_limit"]
         self.failure = None
+        self.accepted = (None, None, None)   # (end time, connector states, gaps) of the last step
 
-    def start(self, states, t) -> bool:
-        """At the start of a step: `states` and time `t` are those of the last accepted step."""
-        self.bearing.record_step(states[:2], states[2], t)
+    def start(self, t, query):
+        """At the start of a step, time `t` (that of the last accepted step): update the memory
+        and return the connector states, those `check` kept or else `query()`, and their gaps;
+        sets `failure` beyond the penetration limit."""
+        end, states, gaps = self.accepted
+        if end != t:
+            states = query()
+            gaps = self.bearing.gaps(states[:2], states[2])
+        self.bearing.record_step(gaps, t)
         deepest = max(self.bearing.memory.max_penetration)
         if deepest > self.penetration_limit:
             self.failure = (f"contact penetration {deepest * 1e6:.1f} µm exceeds "
                             f"contact_penetration_limit = {self.penetration_limit * 1e6:.1f} µm at "
                             f"t = {t:.6g} s, beyond the range of the Hertz contact law; "
                             "raise contact_steps_per_impact or check the contact parameters")
-            return False   # stops the solver
-        return True
+        return states, gaps
 
-    def allowed_step(self, states, t) -> float:
+    def allowed_step(self, gaps, t) -> float:
         law, memory = self.bearing.law, self.bearing.memory
         allowed = self.long_step
-        for index, (penetration, rate) in enumerate(self.bearing.gaps(states[:2], states[2])):
+        for index, (penetration, rate) in enumerate(gaps):
             if penetration > 0.0:
                 period = contact_period(self.mass, law.stiffness, penetration, law.exponent)
                 allowed = min(allowed, period / self.steps_per_period)
@@ -274,8 +349,12 @@ class _StepControl:
     def check(self, t, step, states):
         """After Newton: [error, recommended step]; an error above the discontinuous-iteration
         tolerance (1) makes the solver repeat the step with the recommended size."""
-        allowed = self.allowed_step(states, t)
-        return [10.0, allowed] if step > 1.000001 * allowed else [0.0, -1.0]
+        gaps = self.bearing.gaps(states[:2], states[2])
+        allowed = self.allowed_step(gaps, t)
+        if step > 1.000001 * allowed:
+            return [10.0, allowed]
+        self.accepted = (t, states, gaps)
+        return [0.0, -1.0]
 
     def problem(self):
         return self.failure

@@ -4,7 +4,9 @@ Force law per controlled axis (Sec. 3.2-3.3, MODEL-NOTES §1): the controller se
 current from the measured rotor displacement, Δi = K_P Δx + K_D Δẋ, and the stator pair gives
     paper sign    F = -2 k_i Δi - 2 k_s Δx      (Eq. 8/9 as printed: k_s restoring)
     physical sign F = -2 k_i Δi + 2 k_s Δx      (force grows as the gap closes: k_s destabilising)
-so the closed loop is a spring-damper with k = 2 k_i K_P ± 2 k_s and d = 2 k_i K_D.
+so the closed loop is a spring-damper with k = 2 k_i K_P ± 2 k_s and d = 2 k_i K_D. Being linear,
+the law also runs as Exudyn's built-in spring-damper with those k and d (force_law = builtin), and
+being plain arithmetic it records unchanged as a symbolic user function (force_law = symbolic).
 """
 from __future__ import annotations
 
@@ -15,10 +17,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from joints.attachment import Attachment
-from joints.bearing import BearingConnector, add_reaction_moment
+from joints.bearing import BearingConnector, ReactionMoment, connector_states
 from models.geometry import bearing_center, radial_bearing_positions
 
 _KS_SIGN = {"paper": -1.0, "physical": +1.0}
+# the force_law values this connection runs with (joints.bearing)
+FORCE_LAWS = ("symbolic", "python", "builtin")
 
 
 @dataclass(frozen=True)
@@ -82,7 +86,8 @@ def stability_problems(params) -> list[str]:
 def bearing_force(radial: AxisLaw | None, axial: AxisLaw | None, displacement, velocity) -> tuple:
     """Force on the rotor [N] in the housing frame of a bearing that controls x, y (radial)
     and/or z (axial); `displacement`, `velocity` are the rotor's relative to the housing.
-    Plain floats: this runs inside the solver's residual, where numpy's call overhead dominates."""
+    Plain floats (or exudyn.symbolic values): this runs inside the solver's residual, where
+    numpy's call overhead dominates."""
     fx = fy = fz = 0.0
     if radial is not None:
         fx = radial.force(displacement[0], velocity[0])
@@ -90,6 +95,14 @@ def bearing_force(radial: AxisLaw | None, axial: AxisLaw | None, displacement, v
     if axial is not None:
         fz = axial.force(displacement[2], velocity[2])
     return fx, fy, fz
+
+
+def linear_coefficients(radial: AxisLaw | None, axial: AxisLaw | None) -> tuple:
+    """((k_x, k_y, k_z), (d_x, d_y, d_z)) [N/m, N s/m] of the bearing_force of these axes, which
+    is -k u - d v per axis: the built-in connector's stiffness and damping."""
+    laws = (radial, radial, axial)
+    return (tuple(law.stiffness if law else 0.0 for law in laws),
+            tuple(law.damping if law else 0.0 for law in laws))
 
 
 def _bearings(params):
@@ -102,15 +115,24 @@ def _bearings(params):
 
 
 def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
-    """One connector per bearing (joints.bearing) evaluating the force law, a displacement
-    sensor per bearing, and the reaction moment that keeps the force pairs collinear."""
+    """One connector per bearing (joints.bearing) evaluating the force law as force_law says, a
+    displacement sensor per bearing, and the reaction moment that keeps the force pairs
+    collinear (held over each step for the compiled laws)."""
     sensors, connectors = {}, []
     for name, position, radial, axial in _bearings(params):
-        connector = BearingConnector(mbs, bodies, params, position, functools.partial(bearing_force, radial, axial))
+        connector = BearingConnector(mbs, bodies, params, position, functools.partial(bearing_force, radial, axial),
+                                     linear=linear_coefficients(radial, axial))
         sensors[f"bearing_{name}_offset"] = connector.offset_sensor
         connectors.append(connector)
-    add_reaction_moment(mbs, bodies.bus_node, connectors)
-    return Attachment(sensors, lambda sensor_data: summarize(sensor_data, params))
+    reaction = ReactionMoment(mbs, bodies.bus_node, connectors)
+    if reaction.held:
+        def pre_step(mbs_, t):
+            reaction.start_step(connector_states(mbs_, connectors))
+            return True
+
+        mbs.SetPreStepUserFunction(pre_step)
+    return Attachment(sensors, lambda sensor_data: summarize(sensor_data, params),
+                      keep=tuple(c.symbolic for c in connectors if c.symbolic is not None))
 
 
 def summarize(sensor_data, params) -> dict:

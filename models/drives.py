@@ -1,42 +1,72 @@
 """Exudyn adapters for what the cases impose on the bus: a prescribed attitude maneuver and the
-flywheel's imbalance torque (pure profiles in models/maneuvers.py)."""
+flywheel's imbalance torque (pure profiles in models/maneuvers.py). Their user functions run in
+every residual, as Python functions or (drive_law = symbolic) as symbolic expressions recorded
+once; a drive returns the symbolic functions, which the model must keep while it exists."""
 from __future__ import annotations
 
+import math
+
+import exudyn as exu
 import exudyn.itemInterface as items
+from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from models import maneuvers
 
 AXES = {"x": 0, "y": 1}
 
 
-def prescribe_maneuver(mbs, bodies, params, name: str) -> None:
+def prescribe_maneuver(mbs, bodies, params, name: str) -> tuple:
     """The bus follows θ(t) of maneuver `name` about its `maneuver_axis`, pivoting about the
     body frame origin (MODEL-NOTES §4.7): a generic joint to ground, all axes constrained,
     whose rotation offset is θ(t) (and ω(t) at velocity level)."""
-    profile = maneuvers.profile(name, params)
     axis = 3 + AXES[params["maneuver_axis"]]
     ground = mbs.AddObject(items.ObjectGround())
     ground_marker = mbs.AddMarker(items.MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
     pivot = mbs.AddMarker(items.MarkerBodyRigid(bodyNumber=bodies.bus, localPosition=list(-bodies.bus_origin)))
+    if params["drive_law"] == "symbolic":
+        kept = (CreateSymbolicUserFunction(mbs, _axis_offset(axis, 0, name, params), "offsetUserFunction",
+                                           itemTypeName="ObjectJointGeneric"),
+                CreateSymbolicUserFunction(mbs, _axis_offset(axis, 1, name, params), "offsetUserFunction_t",
+                                           itemTypeName="ObjectJointGeneric"))
+        offset, offset_t = kept
+    else:
+        profile = maneuvers.profile(name, params)
 
-    def offset(mbs_, t, item, parameters, derivative=0):
-        values = [0.0] * 6
-        values[axis] = profile(t)[derivative]
-        return values
+        def offset(mbs_, t, item, parameters, derivative=0):
+            values = [0.0] * 6
+            values[axis] = profile(t)[derivative]
+            return values
 
+        offset_t, kept = (lambda mbs_, t, item, parameters: offset(mbs_, t, item, parameters, 1)), ()
     mbs.AddObject(items.ObjectJointGeneric(
         markerNumbers=[ground_marker, pivot], constrainedAxes=[1] * 6,
-        offsetUserFunction=offset,
-        offsetUserFunction_t=lambda mbs_, t, item, parameters: offset(mbs_, t, item, parameters, 1),
+        offsetUserFunction=offset, offsetUserFunction_t=offset_t,
         visualization=items.VObjectJointGeneric(show=False)))
+    return kept
 
 
-def add_flywheel_torque(mbs, bodies, params) -> None:
+def _axis_offset(axis, derivative, name, params):
+    """The joint's offset function for a symbolic recording: θ (or ω, `derivative` 1) of the
+    maneuver about `axis` (3, 4: rotation about x, y)."""
+    # the recorder requires exactly these argument names and their number
+    def offset(mbs, t, itemNumber, offsetUserFunctionParameters):
+        values = [0.0] * 6
+        values[axis] = maneuvers.profile_expression(name, params, exu.symbolic, t)[derivative]
+        return values
+
+    return offset
+
+
+def add_flywheel_torque(mbs, bodies, params) -> tuple:
     """The imbalance torque of Eq. (14) on the bus, in its body frame."""
     imbalance, speed = params["flywheel_imbalance"], params["flywheel_speed"]
+    symbolic = params["drive_law"] == "symbolic"
 
-    def torque(mbs_, t, load):
-        return list(maneuvers.flywheel_torque(t, imbalance, speed))
+    def torque(mbs, t, loadVector):     # the names the symbolic recorder requires
+        return list(maneuvers.flywheel_torque(t, imbalance, speed, exu.symbolic if symbolic else math))
 
+    if symbolic:
+        torque = CreateSymbolicUserFunction(mbs, torque, "loadVectorUserFunction", itemTypeName="LoadTorqueVector")
     marker = mbs.AddMarker(items.MarkerNodeRigid(nodeNumber=bodies.bus_node))
     mbs.AddLoad(items.LoadTorqueVector(markerNumber=marker, bodyFixed=True, loadVectorUserFunction=torque))
+    return (torque,) if symbolic else ()

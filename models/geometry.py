@@ -16,3 +16,10 @@ def radial_bearing_positions(params) -> tuple[np.ndarray, np.ndarray]:
     half = 0.5 * params["bearing_span"]
     center = bearing_center(params)
     return center - (0.0, 0.0, half), center + (0.0, 0.0, half)
+
+
+def clearance_tilt_limit(clearance, params):
+    """Largest tilt [rad] of a rigid journal with radial clearance `clearance` (array-like) in
+    support planes `bearing_span` apart, touching opposite sides at both: atan(2c/L) (MODEL-NOTES
+    §4.3); contact deformation adds to it."""
+    return np.arctan(2.0 * np.asarray(clearance) / params["bearing_span"])

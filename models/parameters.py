@@ -104,6 +104,9 @@ _DEFINITIONS = (
        "the ideal joint always starts co-moving", choices=("at_rest", "co_moving")),
     # --- Cases.
     _p("free_duration", 10.0, "s", "Sec. 4.2 (free-floating case)"),
+    _p("bench_clearance_duration", 2.0, "s",
+       "choice: simulated time of the clearance bearing's free case in 'python -m runs bench' "
+       "(its impacts cost about 10 times more per simulated second than the other connections)"),
     # Sinusoidal maneuver (Sec. 4.3.1, Eq. 12): a1 = a2 = π/20 deg/s², T1 = T2 = T3 = 10 s.
     _p("sin_a1", math.pi / 20 * DEG, "rad/s^2", "Sec. 4.3.1 (a1 = π/20 deg/s²)"),
     _p("sin_a2", math.pi / 20 * DEG, "rad/s^2", "Sec. 4.3.1 (a2 = π/20 deg/s²)"),
@@ -127,6 +130,15 @@ _DEFINITIONS = (
     _p("spectral_radius", 0.9, "-", "choice: generalized-alpha numerical damping at infinity"),
     _p("newton_relative_tolerance", 1e-10, "-", "choice: momentum conserved to 1e-10 (ideal joint)"),
     _p("newton_absolute_tolerance", 1e-8, "-", "choice: with the relative one, momentum to 1e-10"),
+    _p("force_law", "symbolic", "-",
+       "choice: bearing force laws as compiled exudyn.symbolic user functions (fast), plain Python "
+       "user functions (the readable reference) or, magnetic only, Exudyn's built-in linear "
+       "spring-damper (the speed reference); README, Speed",
+       choices=("symbolic", "python", "builtin")),
+    _p("drive_law", "symbolic", "-",
+       "choice: the maneuver and flywheel drives as compiled exudyn.symbolic user functions (fast) "
+       "or plain Python ones (the readable reference, models/maneuvers.py); README, Speed",
+       choices=("symbolic", "python")),
     _p("output_period", 1e-2, "s", "choice: sensor sampling period"),
     _p("solution_write_period", 1e-2, "s",
        "choice: solution file sampling period (replay, renders: 100 frames per simulated second)"),
@@ -217,6 +229,12 @@ def _unknown(name: str, where: str = "") -> ParameterError:
     near = difflib.get_close_matches(name, PARAMETERS, n=1)
     hint = f"; did you mean '{near[0]}'?" if near else "; 'python -m runs params' lists them"
     return ParameterError(f"{where}unknown parameter '{name}'{hint}")
+
+
+def check_names(names, where: str = "") -> None:
+    """Refuse names that are not parameters (one line each, the nearest name as a hint), for
+    every input that names parameters: --set, parameter files, sweep axes."""
+    _raise_if([str(_unknown(name, where)) for name in names if name not in PARAMETERS])
 
 
 def parse_assignments(assignments) -> dict:
@@ -371,7 +389,7 @@ def resolve(overrides: Mapping | None = None) -> Mapping:
     """All parameter values, the defaults replaced by `overrides` (name -> typed value);
     unknown names and non-physical values raise ParameterError, one line per problem."""
     overrides = overrides or {}
-    _raise_if([str(_unknown(name)) for name in overrides if name not in PARAMETERS])
+    check_names(overrides)
     values = {name: p.value for name, p in PARAMETERS.items()} | dict(overrides)
     _raise_if(validate(values))
     return MappingProxyType(values)

@@ -2,4 +2,5 @@ import sys
 
 from runs.cli import main
 
-sys.exit(main())
+if __name__ == "__main__":   # mpi4py.futures workers import this module under another name
+    sys.exit(main())

@@ -19,7 +19,8 @@ class Case:
     quiet_from: Callable                    # params -> start of the jitter / spectrum window [s]
     spinning: bool = False                  # start with the free case's spin (MODEL-NOTES §4.8)
     co_moving: bool = False                 # camera starts co-moving whatever camera_initial_state
-    drive: Callable | None = None           # drive(mbs, bodies, params): loads, prescribed motion
+    drive: Callable | None = None           # drive(mbs, bodies, params): loads, prescribed motion;
+                                            # returns what the model keeps (models/drives.py)
     maneuver: str | None = None             # name of the commanded attitude profile, if any
 
 

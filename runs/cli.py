@@ -1,18 +1,22 @@
 """Command line: `python -m runs list | params [--params FILE] [--set NAME=VALUE ...]
 | <case> --connection C [--out DIR] [--params FILE] [--set NAME=VALUE ...] [--overwrite]
-[--allow-unstable] | view FOLDER | render FOLDER [--frames N] [--video] [--scale S]` (the last
-two: runs/replay.py). Every input error is one line `error: ...` on stderr and exit code 2."""
+[--allow-unstable] | sweep [CASE] --connection C --vary NAME=SPEC ... [--workers N | --mpi]
+[--out DIR] [--resume | --overwrite] [--metric M] | studies [--publish DIR]
+| bench [--connection C] [--repeat N] (runs/bench.py) | view FOLDER
+| render FOLDER [--frames N] [--video] [--scale S]` (sweeps: runs/sweep.py, runs/studies.py; the
+last two: runs/replay.py). Every input error is one line `error: ...` on stderr and exit code 2."""
 from __future__ import annotations
 
 import argparse
 import difflib
+import os
 import sys
 import warnings
 from pathlib import Path
 
 from joints import CONNECTIONS
 from models.parameters import PARAMETERS, ParameterError, parse_assignments, parse_toml, resolve, to_toml
-from runs import outputs, plots, replay, report, simulate
+from runs import bench, outputs, plots, replay, report, simulate, studies, sweep
 from runs.cases import CASES
 
 
@@ -67,16 +71,56 @@ def _parser() -> argparse.ArgumentParser:
                    help="run magnetic gains whose closed loop is unstable under mag_sign")
     p.add_argument("--publish", type=Path, metavar="DIR",
                    help="also copy REPORT.md and its figures to DIR (the repository keeps docs/reproduction)")
+    p = sub.add_parser("bench", help="speed of every connection with every force law on a fixed case "
+                                     "(wall time, steps/s, real-time factor, ratios)")
+    p.add_argument("--connection", default="all", help=f"{' | '.join(CONNECTIONS)} | all (default: all)")
+    p.add_argument("--repeat", type=int, default=3, help="runs per row, the fastest counts (default: 3)")
+    _add_parameter_options(p)
+    _add_sweep_commands(sub)
     replay.add_commands(sub)
     return parser
 
 
+def _add_workers_options(p) -> None:
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--workers", type=int, metavar="N",
+                       help="processes on this machine (default: its CPU count; 1 runs in this process)")
+    group.add_argument("--mpi", action="store_true",
+                       help="run the points on the MPI job's ranks: mpiexec -n K python -m mpi4py.futures "
+                            "-m runs ... --mpi (K-1 workers)")
+
+
+def _add_sweep_commands(sub) -> None:
+    p = sub.add_parser("sweep", help="a grid of runs of one case and connection through Exudyn's "
+                                     "ParameterVariation: a CSV row per finished point, and plots")
+    p.add_argument("case", nargs="?", help=f"{' | '.join(CASES)} (or case = ... in [sweep] of --params)")
+    p.add_argument("--connection", help=f"{' | '.join(CONNECTIONS)}")
+    p.add_argument("--vary", action="append", default=[], metavar="NAME=SPEC",
+                   help="a swept parameter: START:STOP:N, START:STOP:N:log or V1,V2,... (repeatable; "
+                        "the first varies slowest; also [sweep.vary] in --params)")
+    _add_workers_options(p)
+    p.add_argument("--out", type=Path, help="sweep folder (default: results/sweeps/<case>-<connection>-<names>)")
+    p.add_argument("--metric", help=f"the plotted metric, a column of the table (default {sweep.DEFAULT_METRIC})")
+    again = p.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true", help="run only the points the folder's table lacks")
+    again.add_argument("--overwrite", action="store_true", help="discard the folder's sweep and start again")
+    _add_parameter_options(p)
+    p = sub.add_parser("studies", help="the report's parameter studies into <out>/studies, then REPORT.md")
+    p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
+    _add_workers_options(p)
+    p.add_argument("--overwrite", action="store_true", help="rerun studies whose folders hold another grid")
+    p.add_argument("--publish", type=Path, metavar="DIR",
+                   help="also copy REPORT.md and its figures to DIR (the repository keeps docs/reproduction)")
+    _add_parameter_options(p)
+
+
 def _check_command(argv) -> None:
     """argparse's message for an unknown command lists the choices but suggests none."""
-    commands = ["list", "params", "paper", *CASES, *replay.COMMANDS]
+    commands = ["list", "params", "paper", "sweep", "studies", "bench", *CASES, *replay.COMMANDS]
     if argv and not argv[0].startswith("-") and argv[0] not in commands:
         raise UsageError(f"unknown case or command '{argv[0]}'{_suggestion(argv[0], commands)} Cases: "
-                         f"{', '.join(CASES)}; commands: list, params, paper, {', '.join(replay.COMMANDS)}")
+                         f"{', '.join(CASES)}; commands: list, params, paper, sweep, studies, bench, "
+                         f"{', '.join(replay.COMMANDS)}")
 
 
 def _connections(choice: str) -> list[str]:
@@ -88,16 +132,68 @@ def _connections(choice: str) -> list[str]:
     return [choice]
 
 
+def _file_text(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise UsageError(f"--params {path}: cannot read it ({error})") from None
+
+
 def _params(args):
     """The resolved parameters: defaults, then the --params file, then --set."""
     overrides = {}
     if args.params is not None:
-        try:
-            text = args.params.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as error:
-            raise UsageError(f"--params {args.params}: cannot read it ({error})") from None
-        overrides = parse_toml(text, str(args.params))
+        overrides = parse_toml(_file_text(args.params), str(args.params))
     return resolve({**overrides, **parse_assignments(args.set)})
+
+
+def _workers(args, default=None) -> int:
+    workers = args.workers if args.workers is not None else default or os.cpu_count() or 1
+    if workers < 1:
+        raise UsageError(f"--workers {workers}: choose 1 or more")
+    return workers
+
+
+def _sweep(args, argv) -> None:
+    """A sweep from the command line and the [sweep] table of --params (the command line wins;
+    a --vary replaces the file's axis of the same name)."""
+    overrides, options = {}, {"vary": []}
+    if args.params is not None:
+        overrides, options = sweep.parse_file(_file_text(args.params), str(args.params))
+    params = resolve({**overrides, **parse_assignments(args.set)})
+    case = args.case or options.get("case")
+    if case not in CASES:
+        raise UsageError(f"unknown case '{case}'{_suggestion(case, CASES)} Cases: {', '.join(CASES)}" if case
+                         else "sweep: name the case: python -m runs sweep CASE ... (or case = ... in [sweep])")
+    connection = args.connection or options.get("connection")
+    if connection in (None, "all"):
+        raise UsageError(f"sweep: choose one --connection: {', '.join(CONNECTIONS)}")
+    _connections(connection)
+    given = sweep.parse_axes(args.vary)
+    axes = [a for a in options["vary"] if a.name not in {g.name for g in given}] + given
+    out = args.out or Path(options.get("out") or Path("results", "sweeps",
+                                                      "-".join([case, connection, *(a.name for a in axes)])))
+    spec = sweep.Sweep(case, connection, tuple(axes), params, args.metric or options.get("metric", sweep.DEFAULT_METRIC))
+    rows = sweep.run_sweep(spec, out, _workers(args, options.get("workers")), args.mpi, args.resume,
+                           args.overwrite, "python -m runs " + " ".join(argv))
+    for path in sweep.plot(spec, rows, out):
+        print(f"[sweep] plot -> {path}")
+
+
+def _studies(params, args, argv) -> None:
+    """The report's studies (runs/studies.py), then the report with what else `--out` holds."""
+    command = "python -m runs " + " ".join(argv)
+    studies.run_studies(params, args.out, _workers(args), args.mpi, args.overwrite, command)
+    print(f"report -> {report.build(args.out, params, command)}")
+    if args.publish is not None:
+        print(f"report copied -> {report.publish(args.out, args.publish)}")
+
+
+def _parameter_problems(connections, params) -> list[str]:
+    """Why a chosen connection cannot run with `params` at all (a connection module may define
+    parameter_problems(params) -> list of lines)."""
+    return [problem for c in connections
+            for problem in getattr(CONNECTIONS[c], "parameter_problems", lambda _: [])(params)]
 
 
 def _stability_problems(connections, params) -> list[str]:
@@ -202,11 +298,24 @@ def main(argv=None) -> int:
         if args.command in (None, "list"):
             _list()
             return 0
+        if args.command == "sweep":
+            _sweep(args, argv)
+            return 0
         params = _params(args)
         if args.command == "params":
             print(to_toml(params), end="")
             return 0
+        if args.command == "studies":
+            _studies(params, args, argv)
+            return 0
+        if args.command == "bench":
+            if args.repeat < 1:
+                raise UsageError(f"--repeat {args.repeat}: give at least 1 run per row")
+            return bench.main(params, _connections(args.connection), args.repeat)
         connections = list(CONNECTIONS) if args.command == "paper" else _connections(args.connection)
+        refused = _parameter_problems(connections, params)
+        if refused:
+            raise ParameterError("\n".join(refused))
         if not args.allow_unstable:
             unstable = _stability_problems(connections, params)
             if unstable:
@@ -215,7 +324,7 @@ def main(argv=None) -> int:
             _paper(params, args.out, args.overwrite, args.publish, argv)
         else:
             _run_case(CASES[args.command], connections, params, args.out, args.overwrite)
-    except (ParameterError, UsageError, outputs.OutputError) as error:
+    except (ParameterError, UsageError, outputs.OutputError, sweep.SweepError) as error:
         for line in str(error).splitlines():
             print(f"error: {line}", file=sys.stderr)
         return 2

@@ -7,6 +7,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (backend first: runs on machines with no display)
+import numpy as np  # noqa: E402
+from matplotlib import ticker  # noqa: E402
 
 from runs.outputs import load_sensor  # noqa: E402
 
@@ -15,12 +17,12 @@ _STYLE = {"ideal": dict(color="k", lw=1.6), "clearance": dict(color="tab:red", l
           "magnetic": dict(color="tab:blue", lw=0.8)}
 
 
-def _save_log_plot(fig, ax, path: Path, title: str, xlabel: str, ylabel: str) -> Path:
+def _save_log_plot(fig, ax, path: Path, title: str, xlabel: str, ylabel: str, legend_loc="best") -> Path:
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3, which="both")
     if ax.get_legend_handles_labels()[0]:
-        ax.legend()
+        ax.legend(loc=legend_loc)
     ax.set_title(title)
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -104,3 +106,108 @@ def tilt_spectrum(run_folders: dict, path: Path, title: str, start: float) -> Pa
         ax.semilogy(frequency[1:], np.hypot(amplitude[1:, 0], amplitude[1:, 1]), label=connection,
                     **_STYLE.get(connection, {}))
     return _save_log_plot(fig, ax, path, title, "frequency [Hz]", "tilt amplitude [deg]")
+
+
+_WITH_VALUE = ("ok", "unstable")      # sweep points that reached the end (runs/sweep.py)
+_GRID_MARKS = {"ok": dict(marker=".", color="k"), "unstable": dict(marker="o", mfc="none", color="tab:red")}
+
+
+def _log_scale(values) -> bool:
+    """A log axis for positive values spanning at least a decade."""
+    values = [v for v in values if v is not None and np.isfinite(v)]
+    return bool(values) and min(values) > 0 and max(values) >= 10 * min(values)
+
+
+def _sweep_markers(ax, rows, x, metric, color, transform_missing):
+    """Filled: ok; hollow: unstable (reached the end, closed loop unstable); crosses on the x
+    axis: no result (diverged, failed, refused)."""
+    valued = [r for r in rows if r["status"] in _WITH_VALUE and r.get(metric) is not None]
+    for status, face in (("ok", color), ("unstable", "none")):
+        chosen = [r for r in valued if r["status"] == status]
+        ax.plot([r[x] for r in chosen], [r[metric] for r in chosen], "o", color=color, mfc=face, ms=5)
+    missing = [r for r in rows if r not in valued]
+    ax.plot([r[x] for r in missing], [0.03] * len(missing), "x", color=color, ms=7,
+            transform=transform_missing)
+    return valued
+
+
+def _grid_ticks(ax, which: str, values, log: bool, margin: float = 0.0) -> None:
+    """Ticks at the swept values (up to 10, labelled %.4g) on the x or y axis (`which`); with
+    `margin`, the limits leave that fraction of the span (of the logarithms when `log`) beyond them."""
+    axis, set_limits = (ax.xaxis, ax.set_xlim) if which == "x" else (ax.yaxis, ax.set_ylim)
+    values = sorted(set(values))
+    if len(values) <= 10:
+        axis.set_ticks(values, [f"{v:.4g}" for v in values])
+        axis.set_minor_formatter(ticker.NullFormatter())
+    if margin:
+        ends = np.log10([values[0], values[-1]]) if log else np.array([values[0], values[-1]], float)
+        ends += np.array([-1.0, 1.0]) * margin * ((ends[1] - ends[0]) or 1.0)
+        set_limits(*(10 ** ends if log else ends))
+
+
+def _legend_extras(ax, rows) -> None:
+    statuses = {r["status"] for r in rows}
+    if "unstable" in statuses:
+        ax.plot([], [], "o", color="gray", mfc="none", label="unstable (reached the end)")
+    if statuses - set(_WITH_VALUE):
+        ax.plot([], [], "x", color="gray", label="no result (diverged, failed, refused)")
+
+
+def sweep_curves(rows, x: str, others, metric: str, path: Path, title: str, log_x: bool, xlabel: str,
+                 thresholds=(), references=()) -> Path:
+    """`metric` versus the swept parameter `x` from a sweep table's rows, one curve per
+    combination of the `others` parameters; `thresholds`: (label, value) levels drawn across,
+    `references`: (label, xs, ys) curves such as an analytic limit."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    groups = {}
+    for row in rows:
+        groups.setdefault(tuple(row[o] for o in others), []).append(row)
+    for n, (key, members) in enumerate(sorted(groups.items())):
+        members = sorted(members, key=lambda r: r[x])
+        color = f"C{n % 10}"
+        valued = _sweep_markers(ax, members, x, metric, color, ax.get_xaxis_transform())
+        label = ", ".join(f"{o} = {v:.3g}" for o, v in zip(others, key)) or metric
+        ax.plot([r[x] for r in valued], [r[metric] for r in valued], "-", color=color, lw=1, label=label)
+    for label, xs, ys in references:
+        ax.plot(xs, ys, "k--", lw=1, label=label)
+    for label, value in thresholds:
+        ax.axhline(value, color="gray", ls=":", lw=1.2, label=label)
+    _legend_extras(ax, rows)
+    ax.set_xscale("log" if log_x else "linear")
+    _grid_ticks(ax, "x", [r[x] for r in rows], log_x)
+    shown = [r.get(metric) for r in rows if r["status"] in _WITH_VALUE] + [v for _, v in thresholds]
+    ax.set_yscale("log" if _log_scale(shown) else "linear")
+    return _save_log_plot(fig, ax, path, title, xlabel, metric)
+
+
+def sweep_contour(rows, x: str, y: str, metric: str, path: Path, title: str, log_x: bool,
+                  log_y: bool, xlabel: str, ylabel: str, thresholds=(), references=()) -> Path:
+    """`metric` over the grid of two swept parameters (filled contours of the ok points, log
+    levels when it spans a decade), every point marked as in sweep_curves, `thresholds` as
+    labelled contour lines and `references` as dashed curves."""
+    xs, ys = sorted({r[x] for r in rows}), sorted({r[y] for r in rows})
+    grid = np.full((len(ys), len(xs)), np.nan)
+    for r in rows:
+        if r["status"] == "ok" and r.get(metric) is not None:
+            grid[ys.index(r[y]), xs.index(r[x])] = r[metric]
+    values = np.ma.masked_invalid(grid)
+    fig, ax = plt.subplots(figsize=(7.5, 5.5))
+    if values.count() >= 3:
+        log_z = _log_scale(values.compressed().tolist())
+        filled = ax.contourf(xs, ys, values, cmap="viridis",
+                             **({"locator": ticker.LogLocator(subs=(1, 2, 5))} if log_z else {"levels": 12}))
+        fig.colorbar(filled, ax=ax, label=metric)
+        for label, value in thresholds:
+            if values.min() < value < values.max():
+                line = ax.contour(xs, ys, values, levels=[value], colors="w", linewidths=1.6)
+                ax.clabel(line, fmt={value: label}, fontsize=8)
+    for r in rows:
+        ax.plot(r[x], r[y], ls="none", **_GRID_MARKS.get(r["status"], dict(marker="x", color="tab:red")))
+    for label, rx, ry in references:
+        ax.plot(rx, ry, "k--", lw=1.2, label=label)
+    _legend_extras(ax, rows)
+    ax.set_xscale("log" if log_x else "linear")
+    ax.set_yscale("log" if log_y else "linear")
+    _grid_ticks(ax, "x", xs, log_x, margin=0.04)
+    _grid_ticks(ax, "y", ys, log_y, margin=0.04)
+    return _save_log_plot(fig, ax, path, title, xlabel, ylabel, legend_loc="lower left")

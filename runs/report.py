@@ -9,7 +9,7 @@ from pathlib import Path
 
 from models.paper_results import PAPER_RESULTS, POLYNOMIAL_COLLISIONS_FIRST_20_S
 from models.parameters import PARAMETERS
-from runs import plots
+from runs import plots, studies
 from runs.cases import CASES
 from runs.outputs import load_sensor, move_into_place, run_folder
 
@@ -181,6 +181,7 @@ def build(out: Path, params, command: str) -> Path:
         lines += [f"- {case}/{connection}, {metric}: {EXPLANATIONS.get((case, connection, metric), 'not analysed yet.')}"
                   for case, connection, metric in misses]
         lines.append("")
+    lines += studies.report_lines(out, figures)
     lines += ["## Runs", "", "| case | connection | simulated [s] | wall [s] | steps | camera error max [deg] |",
               "|---|---|---|---|---|---|"]
     for (case, connection), summary in summaries.items():

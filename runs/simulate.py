@@ -101,6 +101,7 @@ class Model:
     bodies: satellite.Bodies
     sensors: dict
     connection: Attachment
+    drive: tuple = ()              # the drive's symbolic user functions, which Exudyn does not own
 
 
 def assemble(case: Case, connection: str, params, sensor_dir=None) -> Model:
@@ -109,11 +110,10 @@ def assemble(case: Case, connection: str, params, sensor_dir=None) -> Model:
     mbs = system.AddSystem()
     bodies, attachment = satellite.build(mbs, params, CONNECTIONS[connection], sensor_dir,
                                          case.spinning, case.co_moving)
-    if case.drive is not None:
-        case.drive(mbs, bodies, params)
+    drive = case.drive(mbs, bodies, params) if case.drive is not None else ()
     sensors = {**satellite.add_sensors(mbs, bodies, sensor_dir), **attachment.sensors}
     mbs.Assemble()
-    return Model(system, mbs, bodies, sensors, attachment)
+    return Model(system, mbs, bodies, sensors, attachment, drive)
 
 
 def _add_progress_report(mbs, label: str, duration: float, interval_s: float = 2.0) -> None:

@@ -1,4 +1,6 @@
-"""Maneuver profiles (Eqs. 12-13, MODEL-NOTES §1): continuity, published extremes, derivatives."""
+"""Maneuver profiles (Eqs. 12-13, MODEL-NOTES §1): continuity, published extremes, derivatives,
+and their symbolic twins (drive_law = symbolic)."""
+import exudyn as exu
 import numpy as np
 import pytest
 
@@ -42,3 +44,27 @@ def test_peak_accelerations_ratio():
     quintic = np.max(np.abs(maneuvers.profile("polynomial", PARAMS, vectorized=True)(t)[2]))
     sinusoidal = np.max(np.abs(maneuvers.profile("sinusoidal", PARAMS, vectorized=True)(t)[2]))
     assert quintic / sinusoidal == pytest.approx(0.817, abs=0.001)
+
+
+@pytest.mark.parametrize("name", ["sinusoidal", "polynomial"])
+def test_symbolic_profiles_equal_the_python_ones(name):
+    """The drives' symbolic twins (drive_law = symbolic) on a time grid through every phase,
+    its boundaries and the hold after the maneuver."""
+    t = exu.symbolic.Real("t", 0.0)
+    theta, omega = maneuvers.profile_expression(name, PARAMS, exu.symbolic, t)
+    reference = maneuvers.profile(name, PARAMS)
+    for value in [*np.linspace(-1.0, 45.0, 4601), 10.0, 20.0, 30.0, 30.0 + 1e-12]:
+        t.SetValue(float(value))
+        expected = reference(float(value))
+        assert theta.Evaluate() == pytest.approx(expected[0], rel=1e-14, abs=1e-300)
+        assert omega.Evaluate() == pytest.approx(expected[1], rel=1e-14, abs=1e-300)
+
+
+def test_symbolic_flywheel_torque_equals_the_python_one():
+    t = exu.symbolic.Real("t", 0.0)
+    imbalance, speed = PARAMS["flywheel_imbalance"], PARAMS["flywheel_speed"]
+    torque = maneuvers.flywheel_torque(t, imbalance, speed, exu.symbolic)
+    for value in np.linspace(0.0, 1.0, 101):
+        t.SetValue(float(value))
+        assert [torque[0].Evaluate(), torque[1].Evaluate()] == pytest.approx(
+            maneuvers.flywheel_torque(float(value), imbalance, speed)[:2], rel=1e-14, abs=1e-300)

@@ -83,12 +83,16 @@ def test_unstable_gains_run_when_asked(tmp_path, capsys):
     assert summaries(tmp_path) == [tmp_path / "free" / "magnetic" / "summary.json"]
 
 
-def test_step_size_collapse_is_reported(tmp_path):
+@pytest.mark.parametrize("force_law, stop", [("symbolic", "0.163"), ("python", "0.169")])
+def test_step_size_collapse_is_reported(tmp_path, force_law, stop):
+    """An absurd gain (k = 9e11 N/m, ω h = 170): the compiled law holds the reaction moment over
+    each step (joints.bearing), which this unresolved motion turns into a different trajectory,
+    so its solver gives up a little earlier."""
     result = runs("free", "--connection", "magnetic", "--out", str(tmp_path), *SHORT,
-                  "--set", "mag_kp_radial=1e9")
+                  "--set", "mag_kp_radial=1e9", "--set", f"force_law={force_law}")
     assert result.returncode == 1
     error = result.stderr.strip().splitlines()[-1]
-    assert error.startswith("error: free/magnetic: the solver stopped at t = 0.169")
+    assert error.startswith(f"error: free/magnetic: the solver stopped at t = {stop}")
     assert "likely cause: Newton did not converge even after the step size collapsed" in error
     assert "Traceback" not in result.stderr
     assert summaries(tmp_path) == [] and not (tmp_path / "free" / "magnetic").exists()
@@ -100,8 +104,10 @@ def test_step_size_collapse_is_reported(tmp_path):
     (lambda law, u, v: 1.0 / 0.0, "likely cause: a Python user function raised ZeroDivisionError"),
 ])
 def test_injected_solver_failure(tmp_path, capsys, monkeypatch, force, cause):
+    """In the Python law, called by the solver (a symbolic law would run it once, when recorded)."""
     monkeypatch.setattr(magnetic.AxisLaw, "force", force)
-    assert main(["free", "--connection", "magnetic", "--out", str(tmp_path), *SHORT]) == 1
+    assert main(["free", "--connection", "magnetic", "--out", str(tmp_path), *SHORT,
+                 "--set", "force_law=python"]) == 1
     error = capsys.readouterr().err.strip().splitlines()[-1]
     assert error.startswith("error: free/magnetic: the solver stopped at t = ")
     assert cause in error and "kept from this command: nothing" in error

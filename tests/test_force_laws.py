@@ -1,0 +1,241 @@
+"""The force laws' three forms (force_law: python, the reference; symbolic; builtin for the linear
+magnetic bearing) give the same forces on grids of states that cross contact onset and
+separation, the same summary metrics on short runs and the same bearing modes; every form keeps
+the reaction moment, so momentum is conserved; the clearance bearing refuses builtin. The
+drives' two forms (drive_law) give the same runs; `python -m runs bench` prints its table."""
+import functools
+import itertools
+import math
+import subprocess
+import sys
+from types import SimpleNamespace
+
+import exudyn as exu
+import exudyn.utilities as eu
+import numpy as np
+import pytest
+
+from joints import clearance, magnetic
+from joints.bearing import BearingConnector, connector_states
+from joints.clearance import CONTACTS, ClearanceBearing, parameter_problems
+from models.geometry import bearing_center, radial_bearing_positions
+from models.parameters import ParameterError, resolve
+from runs import bench
+from runs.cases import CASES
+from runs.simulate import assemble, run
+
+esym = exu.symbolic
+FORCE = exu.OutputVariableType.ForceLocal
+
+
+def _housing_and_journal(params):
+    """A housing at the origin and a journal at the bearing centre (Euler parameters), for
+    connectors between them; the journal's state is set directly."""
+    system = exu.SystemContainer()
+    mbs = system.AddSystem()
+    housing = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, 0.0], inertia=eu.InertiaSphere(1.0, 0.1),
+                                  nodeType=exu.NodeType.RotationEulerParameters)
+    centre = bearing_center(params)
+    journal = mbs.CreateRigidBody(referencePosition=list(centre), inertia=eu.InertiaSphere(1.0, 0.1),
+                                  nodeType=exu.NodeType.RotationEulerParameters)
+    bodies = SimpleNamespace(bus=housing, bus_origin=np.zeros(3), camera=journal)
+    return system, mbs, bodies, {**params, "camera_centroid": tuple(centre)}
+
+
+def _set_journal(mbs, offset, tilt, velocity, tilt_rate):
+    """Journal displaced by `offset`, tilted by `tilt` about x, moving at `velocity` and turning
+    at `tilt_rate` about x (housing at rest)."""
+    half = 0.5 * tilt
+    q = np.zeros(14)
+    q[7:10] = offset
+    q[10:14] = [math.cos(half) - 1.0, math.sin(half), 0.0, 0.0]
+    q_t = np.zeros(14)
+    q_t[7:10] = velocity
+    q_t[10:14] = [-0.5 * math.sin(half) * tilt_rate, 0.5 * math.cos(half) * tilt_rate, 0.0, 0.0]
+    mbs.systemData.SetODE2Coordinates(q)
+    mbs.systemData.SetODE2Coordinates_t(q_t)
+
+
+def _clearance_grid(params):
+    """Offsets around the radial clearance c (normal along a tilted direction) and the axial
+    one, with normal velocities that compress, separate slowly and separate fast (where the
+    hysteresis term alone would pull), tilts that put one plane in contact and not the other,
+    and the exact start state u = 0, where the normal is undefined."""
+    c, ca = params["clearance_radial"], params["clearance_axial"]
+    direction = np.array([math.cos(0.3), math.sin(0.3), 0.0])
+    states = [(np.zeros(3), 0.0, np.zeros(3), 0.0)]
+    for depth, speed, tilt in itertools.product((-2e-6, 0.0, 1e-7, 5e-6, 3e-5), (-0.3, -0.01, 0.0, 0.05, 0.3),
+                                                (0.0, 2e-4)):
+        states.append(((c + depth) * direction, tilt, speed * direction + [0.0, 0.0, 0.01], 0.5))
+        for face in (1.0, -1.0):     # the upper and the lower thrust face
+            states.append((np.array([0.0, 0.0, face * (ca + depth)]), tilt, np.array([0.0, 0.0, face * speed]), 0.0))
+    return states
+
+
+def test_clearance_symbolic_law_equals_the_python_law_across_onset_and_separation():
+    """Both laws in one model, with the same impact memory (δ̇⁻ per contact: a resting contact
+    below the floor, impacts of 0.05 and 0.26 m/s)."""
+    system, mbs, bodies, params = _housing_and_journal(resolve())
+    bearing = ClearanceBearing(params)
+    bearing.memory.approach = [0.26, 1e-6, 0.05, 0.26]
+    impact_velocities = tuple(esym.Real(f"impact_velocity_{name}", v)
+                              for name, v in zip(CONTACTS, bearing.memory.approach))
+    python = (functools.partial(bearing.radial_force, 0), functools.partial(bearing.radial_force, 1),
+              bearing.axial_force)
+    symbolic = bearing.force_expressions(esym, impact_velocities)
+    lower, upper = radial_bearing_positions(params)
+    pairs = [(BearingConnector(mbs, bodies, {**params, "force_law": "python"}, position, law),
+              BearingConnector(mbs, bodies, {**params, "force_law": "symbolic"}, position, law, expression))
+             for position, law, expression in zip((lower, upper, bearing_center(params)), python, symbolic)]
+    mbs.Assemble()
+    touching, clamped, free = 0, 0, 0
+    for state in _clearance_grid(params):
+        _set_journal(mbs, *state)
+        for reference, compiled in pairs:
+            expected = mbs.GetObjectOutput(reference.index, FORCE)
+            np.testing.assert_allclose(mbs.GetObjectOutput(compiled.index, FORCE), expected, rtol=1e-10, atol=1e-6)
+        states = connector_states(mbs, [reference for reference, _ in pairs])
+        for index, (penetration, rate) in enumerate(bearing.gaps(states[:2], states[2])):
+            force = bearing.law.force(penetration, rate, bearing.memory.approach[index])
+            touching += penetration > 0.0 and force > 0.0
+            clamped += penetration > 0.0 and force == 0.0
+            free += penetration <= 0.0
+    assert touching > 20 and clamped > 2 and free > 20    # the grid crosses onset and separation
+
+
+def test_magnetic_laws_give_the_same_forces():
+    """python, symbolic and builtin connectors of each bearing, on offsets and velocities up
+    to the air gap in every direction."""
+    system, mbs, bodies, params = _housing_and_journal(resolve())
+    connectors = []
+    for _, position, radial, axial in magnetic._bearings(params):
+        law = functools.partial(magnetic.bearing_force, radial, axial)
+        linear = magnetic.linear_coefficients(radial, axial)
+        connectors.append([BearingConnector(mbs, bodies, {**params, "force_law": force_law}, position, law,
+                                            linear=linear) for force_law in magnetic.FORCE_LAWS])
+    mbs.Assemble()
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        _set_journal(mbs, rng.uniform(-5e-4, 5e-4, 3), rng.uniform(-1e-3, 1e-3), rng.uniform(-0.05, 0.05, 3),
+                     rng.uniform(-0.1, 0.1))
+        for forms in connectors:
+            forces = [mbs.GetObjectOutput(c.index, FORCE) for c in forms]
+            assert np.linalg.norm(forces[0]) > 1.0
+            for force in forces[1:]:
+                np.testing.assert_allclose(force, forces[0], rtol=1e-12, atol=1e-9)
+
+
+HEAVY_BUS = {"bus_mass": 1e9, "bus_inertia": (1e12, 1e12, 1e12), "panel_model": "rigid",
+             "bus_initial_angular_velocity": (0.0, 0.0, 0.0), "camera_initial_state": "at_rest"}
+
+
+def test_magnetic_modes_agree_across_laws():
+    """Eigenfrequencies of the camera on its bearings: the built-in connector's analytic
+    Jacobian against the user functions' numerical one (differences 4e-8)."""
+    frequencies = {}
+    for force_law in magnetic.FORCE_LAWS:
+        model = assemble(CASES["free"], "magnetic", resolve({**HEAVY_BUS, "force_law": force_law}))
+        values, _ = model.mbs.ComputeODE2Eigenvalues(convert2Frequencies=True)
+        frequencies[force_law] = np.sort([f for f in values if f > 0.05])
+    assert len(frequencies["builtin"]) == 5
+    for force_law in ("python", "symbolic"):
+        np.testing.assert_allclose(frequencies[force_law], frequencies["builtin"], rtol=1e-6)
+
+
+MAGNETIC_METRICS = ("bus_angular_velocity_final_rad_s", "camera_attitude_error_max_deg",
+                    "camera_attitude_error_final_deg", "bearing_excursion_max_m", "bearing_excursion_axial_m")
+
+
+@pytest.fixture(scope="module")
+def magnetic_runs():
+    return {force_law: run(CASES["free"], "magnetic", resolve({"force_law": force_law}))
+            for force_law in magnetic.FORCE_LAWS}
+
+
+@pytest.mark.parametrize("force_law", magnetic.FORCE_LAWS)
+def test_magnetic_momentum_conserved_on_every_path(magnetic_runs, force_law):
+    """The free case (10 s): without the reaction moment the drift would be 2.8e-5."""
+    metrics = magnetic_runs[force_law].metrics
+    assert metrics["angular_momentum_drift"] <= 1e-6
+    assert metrics["linear_momentum_drift"] <= 1e-6
+
+
+def test_magnetic_metrics_agree_across_laws(magnetic_runs):
+    """The compiled laws hold the reaction moment over each step (joints.bearing), which
+    moves the free case's metrics from the Python law's by 5e-8 (final ω) to 2e-6 (final
+    attitude error), a thousandth of what halving the step moves them; symbolic and builtin
+    hold it alike and agree to 1e-11."""
+    reference = magnetic_runs["python"].metrics
+    for force_law in ("symbolic", "builtin"):
+        for name in MAGNETIC_METRICS:
+            assert magnetic_runs[force_law].metrics[name] == pytest.approx(reference[name], rel=1e-5), name
+    for name in MAGNETIC_METRICS:
+        assert magnetic_runs["builtin"].metrics[name] == pytest.approx(
+            magnetic_runs["symbolic"].metrics[name], rel=1e-9), name
+
+
+def test_clearance_impacts_agree_across_laws():
+    """The free case's first 0.2 s: impacts make it chaotic (the camera's attitude differs by
+    1e-3 after 0.1 s), so the impacts' summary is compared, not trajectories. Both paths keep
+    momentum (reaction moment cached per evaluation, or held over each step)."""
+    params = {"free_duration": 0.2, "panel_model": "rigid"}
+    results = {force_law: run(CASES["free"], "clearance", resolve({**params, "force_law": force_law})).metrics
+               for force_law in clearance.FORCE_LAWS}
+    reference = results["python"]
+    assert reference["contact_events_total"] > 10
+    for name in ("first_impact_velocity_m_s", "first_impact_penetration_m", "first_impact_force_n",
+                 "penetration_max_m", "contact_force_max_n"):
+        assert results["symbolic"][name] == pytest.approx(reference[name], rel=1e-6), name
+    for metrics in results.values():
+        assert metrics["angular_momentum_drift"] <= 1e-5
+        assert metrics["linear_momentum_drift"] <= 1e-5
+
+
+def test_symbolic_functions_are_kept_with_the_model():
+    model = assemble(CASES["free"], "magnetic", resolve({"panel_model": "rigid"}))
+    assert len(model.connection.keep) == 3
+    model = assemble(CASES["free"], "clearance", resolve({"panel_model": "rigid"}))
+    assert len(model.connection.keep) == len(CONTACTS) + 3   # impact velocities, spring functions
+
+
+def test_clearance_refuses_builtin():
+    params = resolve({"force_law": "builtin", "panel_model": "rigid"})
+    assert len(parameter_problems(params)) == 1 and "not linear" in parameter_problems(params)[0]
+    with pytest.raises(ParameterError, match="force_law = builtin"):
+        assemble(CASES["free"], "clearance", params)
+    result = subprocess.run([sys.executable, "-m", "runs", "free", "--connection", "clearance", "--set",
+                             "force_law=builtin"], capture_output=True, text=True)
+    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1
+    assert "force_law = builtin" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_bench_command_prints_its_table():
+    result = subprocess.run([sys.executable, "-m", "runs", "bench", "--connection", "magnetic", "--repeat", "1",
+                             "--set", "free_duration=0.05", "--set", "panel_model=rigid"],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert "machine:" in result.stdout and "wall/builtin" in result.stdout
+    rows = [line.split() for line in result.stdout.splitlines() if line.startswith("magnetic ")]
+    assert [row[1] for row in rows] == list(magnetic.FORCE_LAWS)
+    assert rows[2][7] == "1.00"    # builtin against itself
+
+
+def test_bench_table_ratios():
+    rows = [{"connection": "magnetic", "force_law": law, "simulated_s": 10.0, "steps": steps, "wall_s": wall,
+             "steps_per_s": steps / wall, "real_time_factor": 10.0 / wall, "hooks_us_per_step": 1.0}
+            for law, steps, wall in (("symbolic", 100, 2.0), ("python", 100, 4.0), ("builtin", 100, 1.0))]
+    lines = bench.table(rows).splitlines()
+    assert lines[1].split()[7:10] == ["2.00", "2.00", "2.00"]
+
+
+@pytest.mark.parametrize("case, kept", [("sinusoidal", 2), ("flywheel", 1)])
+def test_drives_agree_across_laws(case, kept):
+    """The maneuver joint's offsets and the flywheel torque as symbolic or Python user
+    functions (drive_law) give the same run; the model keeps the symbolic ones."""
+    short = {"sin_t1": 1.0, "sin_t2": 1.0, "sin_t3": 1.0, "settle_duration": 0.5, "flywheel_duration": 1.0,
+             "panel_model": "rigid"}
+    metrics = {law: run(CASES[case], "ideal", resolve({**short, "drive_law": law})).metrics
+               for law in ("python", "symbolic")}
+    for name in ("camera_pointing_error_max_deg", "bus_angular_velocity_final_rad_s"):
+        assert metrics["symbolic"][name] == pytest.approx(metrics["python"][name], rel=1e-12, abs=1e-15), name
+    assert len(assemble(CASES[case], "ideal", resolve(short)).drive) == kept

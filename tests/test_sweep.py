@@ -1,0 +1,170 @@
+"""Parameter sweeps (runs/sweep.py): a grid through ParameterVariation on a pool and under MPI
+gives the single runs' metrics, an interrupted sweep resumes with only its missing points, and
+bad input is one line."""
+import csv
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from models.parameters import ParameterError, resolve
+from runs import studies
+from runs.cases import CASES
+from runs.simulate import run
+from runs.sweep import parse_axes
+
+ROOT = Path(__file__).resolve().parents[1]
+SHORT = ["--set", "free_duration=0.2", "--set", "panel_model=rigid"]
+GRID = ["free", "--connection", "magnetic", "--vary", "mag_kp_radial=1000:2000:2", "--vary", "mag_kd_radial=0.2,0.4"]
+NOT_COMPARED = {"wall_time_s", "worker"}    # the only columns that differ between identical runs
+
+
+def runs(*args, timeout=120):
+    return subprocess.run([sys.executable, "-m", "runs", *args], cwd=ROOT, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def read(path: Path) -> dict:
+    with path.open(newline="") as file:
+        return {row["index"]: row for row in csv.DictReader(file)}
+
+
+@pytest.fixture(scope="module")
+def pool_sweep(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweeps") / "pool"
+    result = runs("sweep", *GRID, "--workers", "2", *SHORT, "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    return out, result
+
+
+def test_axis_forms():
+    linear, log, listed, whole = parse_axes(["restitution=0.5:0.9:3", "clearance_radial=1e-5:1e-3:3:log",
+                                             "mag_kd_radial=0.2, 0.4", "contact_steps_per_impact=10:40:4"])
+    assert linear.values == pytest.approx((0.5, 0.7, 0.9)) and not linear.log
+    assert log.values == pytest.approx((1e-5, 1e-4, 1e-3)) and log.log
+    assert listed.values == (0.2, 0.4)
+    assert whole.values == (10, 20, 30, 40) and all(isinstance(v, int) for v in whole.values)
+    with pytest.raises(ParameterError, match="whole number"):
+        parse_axes(["contact_steps_per_impact=10:40:3:log"])
+
+
+@pytest.mark.filterwarnings("ignore:magnetic rotor excursion")
+def test_pool_sweep_matches_single_runs(pool_sweep):
+    out, result = pool_sweep
+    rows = read(out / "table.csv")
+    assert sorted(rows) == ["0", "1", "2", "3"] and "running 4 of 4 points on 2 workers" in result.stdout
+    for row in rows.values():
+        assert row["status"] == "ok"
+        overrides = {"free_duration": 0.2, "panel_model": "rigid", "mag_kp_radial": float(row["mag_kp_radial"]),
+                     "mag_kd_radial": float(row["mag_kd_radial"])}
+        metrics = run(CASES["free"], "magnetic", resolve(overrides)).metrics
+        for name, value in metrics.items():
+            for key, expected in ({f"{name}_{i}": v for i, v in enumerate(value)} if isinstance(value, list)
+                                  else {name: value}).items():
+                stored = row[key]
+                if isinstance(expected, float):
+                    assert float(stored) == expected, key        # repr in the table: exact
+                else:
+                    assert stored == ("" if expected is None else str(expected)), key
+    plots = {p.name for p in (out / "plots").iterdir()}
+    assert plots == {"camera_attitude_error_max_deg_vs_mag_kp_radial.png",
+                     "camera_attitude_error_max_deg_vs_mag_kd_radial.png", "camera_attitude_error_max_deg_contour.png"}
+
+
+def test_mpi_sweep_gives_the_same_table(pool_sweep, tmp_path):
+    pytest.importorskip("mpi4py", reason="the [mpi] extra: pip install -e '.[mpi]'")
+    mpiexec = shutil.which("mpiexec", path=str(Path(sys.executable).parent)) or shutil.which("mpiexec")
+    if mpiexec is None:
+        pytest.skip("no mpiexec (the [mpi] extra installs MPICH's)")
+    out = tmp_path / "mpi"
+    result = subprocess.run([mpiexec, "-n", "3", sys.executable, "-m", "mpi4py.futures", "-m", "runs", "sweep",
+                             *GRID, "--mpi", *SHORT, "--out", str(out)],
+                            cwd=ROOT, capture_output=True, text=True, timeout=180)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "on 2 MPI workers" in result.stdout
+    mpi, pool = read(out / "table.csv"), read(pool_sweep[0] / "table.csv")
+    assert sorted(mpi) == sorted(pool)
+    for index, row in mpi.items():
+        assert {k: v for k, v in row.items() if k not in NOT_COMPARED} == \
+               {k: v for k, v in pool[index].items() if k not in NOT_COMPARED}
+
+
+def test_killed_sweep_resumes_only_the_missing_points(tmp_path):
+    out = tmp_path / "sweep"
+    args = ["sweep", "free", "--connection", "magnetic", "--vary", "mag_kd_radial=0.4:0.9:6", "--workers", "1",
+            "--set", "free_duration=2", "--out", str(out)]      # ~0.5 s a point
+    table = out / "table.csv"
+    process = subprocess.Popen([sys.executable, "-m", "runs", *args], cwd=ROOT, start_new_session=True,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while process.poll() is None and time.monotonic() < deadline and \
+            (not table.exists() or len(table.read_text().splitlines()) < 3):
+        time.sleep(0.02)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    kept = table.read_text()
+    done = len(kept.splitlines()) - 1
+    assert 2 <= done < 6, "the sweep was not stopped halfway"
+
+    result = runs(*args)
+    assert result.returncode == 2 and "--resume" in result.stderr and len(result.stderr.splitlines()) == 1
+
+    result = runs(*args, "--resume")
+    assert result.returncode == 0, result.stderr
+    assert f"running {6 - done} of 6 points" in result.stdout
+    assert result.stdout.count("[sweep] point ") == 6 - done
+    assert table.read_text().startswith(kept)                  # finished rows untouched
+    assert sorted(int(i) for i in read(table)) == list(range(6))
+    assert len(table.read_text().splitlines()) == 7             # each point once
+
+    result = runs(*args, "--resume", "--set", "restitution=0.8")
+    assert result.returncode == 2 and "holds another sweep (parameters differ: restitution)" in result.stderr
+
+
+def test_sweep_file_records_unstable_and_refused_points(tmp_path):
+    file = tmp_path / "study.toml"
+    file.write_text('mag_sign = "physical"\nfree_duration = 0.05\npanel_model = "rigid"\n'
+                    '[sweep]\ncase = "free"\nconnection = "magnetic"\nworkers = 1\n'
+                    '[sweep.vary]\nmag_kp_radial = [100.0, 1500.0]\nclearance_radial = "0:1e-4:2"\n')
+    result = runs("sweep", "--params", str(file), "--out", str(tmp_path / "sweep"))
+    assert result.returncode == 0, result.stderr
+    rows = read(tmp_path / "sweep" / "table.csv")
+    status = {(float(r["mag_kp_radial"]), float(r["clearance_radial"])): r["status"] for r in rows.values()}
+    assert status == {(100.0, 0.0): "refused", (100.0, 1e-4): "unstable", (1500.0, 0.0): "refused",
+                      (1500.0, 1e-4): "ok"}
+    assert "clearance_radial = 0 m: must be > 0" in rows["0"]["notes"]
+    assert "unstable with mag_sign = physical" in rows["1"]["notes"]
+
+
+@pytest.mark.parametrize("args, message", [
+    (["sweep", "free", "--connection", "magnetic", "--vary", "mag_kp_radail=1:2:2"], "did you mean 'mag_kp_radial'"),
+    (["sweep", "free", "--connection", "magnetic", "--vary", "mag_kp_radial=1:2"], "START:STOP:N"),
+    (["sweep", "free", "--connection", "magnetic", "--vary", "mag_sign=paper,physical"], "mag_sign is not a number"),
+    (["sweep", "free", "--connection", "magnetic", "--vary", "mag_kp_radial=0:2:3:log"], "START > 0"),
+    (["sweep", "free", "--vary", "mag_kp_radial=1:2:2"], "choose one --connection"),
+    (["sweep", "fre", "--connection", "magnetic", "--vary", "mag_kp_radial=1:2:2"], "did you mean 'free'"),
+    (["sweep", "free", "--connection", "magnetic", "--vary", "mag_kp_radial=1:2:2", "--workers", "2", "--mpi"],
+     "not allowed with"),
+    (["sweep", "free", "--connection", "magnetic", "--vary", "mag_kp_radial=1:2:2", "--mpi"], "--mpi"),
+])
+def test_bad_sweep_input_is_one_line(tmp_path, args, message):
+    result = runs(*args, "--out", str(tmp_path / "sweep"))
+    assert result.returncode == 2
+    assert message in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    assert not (tmp_path / "sweep").exists()
+
+
+def test_studies_are_the_issues():
+    params = resolve()
+    clearance, paper, physical = (studies.sweep_of(s, params) for s in studies.STUDIES)
+    assert clearance.case == paper.case == "sinusoidal" and clearance.connection == "clearance"
+    assert clearance.axes[0].values[0] == pytest.approx(0.01e-3) and clearance.axes[0].values[-1] == pytest.approx(0.5e-3)
+    assert (paper.params["mag_sign"], physical.params["mag_sign"]) == ("paper", "physical")
+    assert [a.name for a in physical.axes] == ["mag_kp_radial", "mag_kd_radial"]
+    assert params["mag_kp_radial"] in physical.axes[0].values and params["mag_kd_radial"] in physical.axes[1].values
