@@ -1,7 +1,10 @@
 """Build one case with one connection, integrate it, and return sensor data and metrics."""
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
+import threading
 import time
 from dataclasses import dataclass
 
@@ -60,6 +63,28 @@ def first_nonfinite(sensor_data) -> tuple[str, float] | None:
         return None
     t, name = min(found)
     return name, t
+
+
+@contextlib.contextmanager
+def _recording_sigint():
+    """Yield a list that gets an entry when Ctrl-C arrives during the block. Exudyn turns a
+    KeyboardInterrupt raised inside a user function into a failed solve in more than one way;
+    the record tells an interrupt from a solver failure whichever way it surfaced."""
+    received = []
+    if (threading.current_thread() is not threading.main_thread()     # signals reach it only
+            or signal.getsignal(signal.SIGINT) is signal.SIG_IGN):     # and an ignored one stays so
+        yield received
+        return
+
+    def record(signum, frame):
+        received.append(signum)
+        signal.default_int_handler(signum, frame)
+
+    previous = signal.signal(signal.SIGINT, record)
+    try:
+        yield received
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 @dataclass
@@ -149,14 +174,15 @@ def run(case: Case, connection: str, params, sensor_dir=None, progress=False,
     solver = exu.MainSolverImplicitSecondOrder()
     start = time.perf_counter()
     where = f"{case.name}/{connection}"
-    try:
-        completed = solver.SolveSystem(mbs, settings)
-    except Exception as error:   # Exudyn raises for errors in user functions and linear solves
-        if isinstance(error.__cause__, KeyboardInterrupt):      # Ctrl-C inside a user function
-            raise KeyboardInterrupt from None
-        cause = _likely_cause(solver, solver_params, error)
-        raise SimulationError(_stopped(where, solver, duration, cause)) from None
-    if solver.output.simulationStoppedByUser:   # Exudyn's own Ctrl-C handler; returns success
+    with _recording_sigint() as interrupted:
+        try:
+            completed = solver.SolveSystem(mbs, settings)
+        except Exception as error:   # Exudyn raises for errors in user functions and linear solves
+            if interrupted or isinstance(error.__cause__, KeyboardInterrupt):   # Ctrl-C in a user function
+                raise KeyboardInterrupt from None
+            cause = _likely_cause(solver, solver_params, error)
+            raise SimulationError(_stopped(where, solver, duration, cause)) from None
+    if interrupted or solver.output.simulationStoppedByUser:   # Exudyn's own handler returns success
         raise KeyboardInterrupt
     if not completed:
         raise SimulationError(_stopped(where, solver, duration, _likely_cause(solver, solver_params)))
