@@ -10,6 +10,7 @@ node, so a rigid body put on the same node clamps the panel to it.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.metadata
 import json
@@ -32,7 +33,7 @@ _FEM_PARAMETERS = ("panel_length", "panel_width", "panel_mass", "panel_density",
                    "panel_youngs_modulus", "panel_poisson_ratio", "panel_mesh_size",
                    "panel_mode_count")
 # Names how the mesh is made; change it whenever _build_fem changes what it produces.
-_BUILD_RECIPE = "occ-box, closesurfaces prisms split to tets, order 2, HCB RBE2 root clamped"
+_BUILD_RECIPE = "occ-box, closesurfaces prisms split to tets, order 2, HCB RBE2 root clamped, eigsh v0 = 1"
 
 
 def panel_thickness(params) -> float:
@@ -136,10 +137,32 @@ def _build_fem(params) -> FEMinterface:
                               youngsModulus=params["panel_youngs_modulus"],
                               poissonsRatio=params["panel_poisson_ratio"], meshOrder=2)
     root = next(s["NodeNumbers"] for s in fem.nodeSets if s["Name"] == "root")
-    fem.ComputeHurtyCraigBamptonModes(boundaryNodesList=[root], nEigenModes=params["panel_mode_count"],
-                                      useSparseSolver=True, computationMode=HCBstaticModeSelection.RBE2,
-                                      excludeRigidBodyMotion=True)
+    with _repeatable_eigensolver():
+        fem.ComputeHurtyCraigBamptonModes(boundaryNodesList=[root], nEigenModes=params["panel_mode_count"],
+                                          useSparseSolver=True, computationMode=HCBstaticModeSelection.RBE2,
+                                          excludeRigidBodyMotion=True)
     return fem
+
+
+@contextlib.contextmanager
+def _repeatable_eigensolver():
+    """Exudyn's sparse Craig-Bampton modes come from scipy's eigsh, which starts ARPACK from a
+    random vector: two builds of the same panel differed by 6e-5 in frequency. A fixed start
+    vector makes every build the same (eigsh is imported inside the Exudyn function, so
+    replacing it in scipy for the duration of the build is enough)."""
+    import scipy.sparse.linalg as sparse_linalg
+
+    eigsh = sparse_linalg.eigsh
+
+    def seeded(A, *args, **kwargs):
+        kwargs.setdefault("v0", np.ones(A.shape[0]))
+        return eigsh(A, *args, **kwargs)
+
+    sparse_linalg.eigsh = seeded
+    try:
+        yield
+    finally:
+        sparse_linalg.eigsh = eigsh
 
 
 def _save_atomically(fem: FEMinterface, path: Path) -> None:

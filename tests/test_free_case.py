@@ -77,11 +77,9 @@ def test_ideal_joint_turns_like_one_rigid_body():
 
 REGRESSION = json.loads((Path(__file__).parent / "data" / "free_regression.json").read_text())
 # Relative tolerances: the free case has no impacts, so it is deterministic; these leave room
-# for BLAS and compiler differences between machines, not for model changes. A panel built
-# afresh (not loaded from the cache) is not bit-identical to the stored one: its first
-# frequency differs by up to 3e-6 and the final bus rates by up to 5e-6 (seen on fresh CI
-# machines), so those two get 2e-5; the cache makes repeated runs identical.
-REGRESSION_TOLERANCE = {"bus_angular_velocity_final_rad_s": 2e-5, "panel_first_frequency_hz": 2e-5,
+# for BLAS and compiler differences between machines, not for model changes (the panel build
+# is repeatable: models/panel.py fixes the eigensolver's start vector).
+REGRESSION_TOLERANCE = {"bus_angular_velocity_final_rad_s": 1e-6, "panel_first_frequency_hz": 1e-6,
                         "camera_attitude_error_max_deg": 1e-4, "camera_attitude_error_final_deg": 1e-3,
                         "bearing_excursion_max_m": 1e-4, "bearing_excursion_axial_m": 1e-3}
 
