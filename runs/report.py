@@ -28,8 +28,9 @@ EXPLANATIONS = {
         "the journal never touches the bearing (contact_events 0), so there is no 0.01 deg "
         "vibration (MODEL-NOTES §4.9). The initial state drives it: see the flywheel_spin variant.",
     ("flywheel", "clearance", "dominant_frequency_hz"):
-        "no contact happens, so there is no impact-driven vibration; the spectrum holds only the "
-        "slow drift of the bus under the camera. The 0.4 Hz was not found in any variant.",
+        "no contact happens, so there is no impact-driven vibration; the tilt's dominant frequency "
+        "is the panel's first bending mode coupled with the bus (0.37 Hz with the default panel; "
+        "it goes with panel_youngs_modulus and panel_density, and disappears with panel_model = rigid).",
     ("flywheel", "magnetic", "camera_attitude_error_max_deg"):
         "as stated the torque is far too small for 4e-3 deg (MODEL-NOTES §4.9); the flywheel_spin "
         "variant, which starts with the free case's spin, rings down from the same order as the "
