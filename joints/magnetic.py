@@ -11,6 +11,7 @@ being plain arithmetic it records unchanged as a symbolic user function (force_l
 from __future__ import annotations
 
 import functools
+import math
 import warnings
 from dataclasses import dataclass
 
@@ -125,13 +126,23 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
         sensors[f"bearing_{name}_offset"] = connector.offset_sensor
         connectors.append(connector)
     reaction = ReactionMoment(mbs, bodies.bus_node, connectors)
-    if reaction.held:
-        def pre_step(mbs_, t):
-            reaction.start_step(connector_states(mbs_, connectors))
-            return True
+    limit, failure = params["mag_excursion_limit"], []
 
-        mbs.SetPreStepUserFunction(pre_step)
+    def pre_step(mbs_, t):
+        states = connector_states(mbs_, connectors)
+        if reaction.held:
+            reaction.start_step(states)
+        largest = max(math.sqrt(sum(x * x for x in u)) for u, _ in states)
+        if largest > limit:    # an unstable or overloaded bearing: the linear law means nothing there
+            failure.append(f"magnetic rotor excursion {largest * 1e3:.3g} mm exceeds mag_excursion_limit = "
+                           f"{limit * 1e3:g} mm at t = {t:.6g} s: the bearing is unstable or overloaded "
+                           "(check the gains and mag_sign)")
+            return False      # stops the solver
+        return True
+
+    mbs.SetPreStepUserFunction(pre_step)
     return Attachment(sensors, lambda sensor_data: summarize(sensor_data, params),
+                      problem=lambda: failure[0] if failure else None,
                       keep=tuple(c.symbolic for c in connectors if c.symbolic is not None))
 
 

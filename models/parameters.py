@@ -77,6 +77,8 @@ _DEFINITIONS = (
        "NOTES §4.2: 'paper' (Eq. 8, k_s restoring) or 'physical' (k_s destabilising)",
        choices=("paper", "physical")),
     _p("mag_air_gap", 0.5e-3, "m", "NOTES §4.10 choice: nominal air gap; larger excursions are flagged"),
+    _p("mag_excursion_limit", 10e-3, "m",
+       "choice: runs stop beyond it (20 air gaps: the linear law and the geometry mean nothing there)"),
     # --- Mechanical bearing with clearance (Sec. 2, NOTES §4.3-4.4): journal on the camera,
     # bearing on the bus, contact at the two support planes and at two thrust faces.
     _p("clearance_radial", 0.1e-3, "m", "Sec. 4.2 (0.1 mm radial clearance c = R_B - R_J)"),

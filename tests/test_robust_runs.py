@@ -77,9 +77,10 @@ def test_out_naming_a_file_is_one_line(tmp_path, capsys):
 
 def test_unstable_gains_run_when_asked(tmp_path, capsys):
     args = ["free", "--connection", "magnetic", "--out", str(tmp_path), *SHORT, *UNSTABLE]
-    assert main([*args, "--set", "free_duration=0.05"]) == 2
+    assert main([*args, "--set", "free_duration=0.02"]) == 2
     assert "--allow-unstable" in capsys.readouterr().err
-    assert main([*args, "--set", "free_duration=0.05", "--allow-unstable"]) == 0
+    # 0.02 s: the rotor, left at rest while the bus spins, is still within mag_excursion_limit
+    assert main([*args, "--set", "free_duration=0.02", "--allow-unstable"]) == 0
     assert summaries(tmp_path) == [tmp_path / "free" / "magnetic" / "summary.json"]
 
 
@@ -203,3 +204,14 @@ def test_params_output_loads_back(tmp_path, capsys):
     assert capsys.readouterr().out == written
     assert main(["params", "--params", str(tmp_path / "params.toml"), "--set", "bus_mass=1500"]) == 0
     assert "bus_mass = 1500.0  # [kg] Table 1; default 2000.0\n" in capsys.readouterr().out
+
+
+def test_diverging_magnetic_bearing_stops_at_the_excursion_limit(tmp_path, capsys):
+    """Unstable gains run when asked, but a rotor leaving far beyond the air gap ends the run
+    at once with the reason (before: minutes of a diverging solve), and no run folder."""
+    args = ["free", "--connection", "magnetic", "--out", str(tmp_path), *SHORT, *UNSTABLE,
+            "--set", "free_duration=5", "--allow-unstable"]
+    assert main(args) == 1
+    message = capsys.readouterr().err
+    assert "exceeds mag_excursion_limit = 10 mm" in message and "unstable or overloaded" in message
+    assert summaries(tmp_path) == []

@@ -135,10 +135,11 @@ def test_sweep_file_records_unstable_and_refused_points(tmp_path):
     assert result.returncode == 0, result.stderr
     rows = read(tmp_path / "sweep" / "table.csv")
     status = {(float(r["mag_kp_radial"]), float(r["clearance_radial"])): r["status"] for r in rows.values()}
-    assert status == {(100.0, 0.0): "refused", (100.0, 1e-4): "unstable", (1500.0, 0.0): "refused",
+    # the unstable point runs, and its rotor soon leaves mag_excursion_limit: diverged
+    assert status == {(100.0, 0.0): "refused", (100.0, 1e-4): "diverged", (1500.0, 0.0): "refused",
                       (1500.0, 1e-4): "ok"}
     assert "clearance_radial = 0 m: must be > 0" in rows["0"]["notes"]
-    assert "unstable with mag_sign = physical" in rows["1"]["notes"]
+    assert "mag_excursion_limit" in rows["1"]["notes"]
 
 
 @pytest.mark.parametrize("args, message", [
