@@ -23,3 +23,11 @@ def clearance_tilt_limit(clearance, params):
     support planes `bearing_span` apart, touching opposite sides at both: atan(2c/L) (MODEL-NOTES
     §4.3); contact deformation adds to it."""
     return np.arctan(2.0 * np.asarray(clearance) / params["bearing_span"])
+
+
+def axis_tilt_deg(axis) -> np.ndarray:
+    """Tilt of a unit `axis` (..., 3) away from z [deg], stacked last: about x, about y, and
+    its magnitude (the angle to z). A rotation about x by φ takes z to (0, -sin φ, cos φ)."""
+    axis = np.asarray(axis, dtype=float)
+    x, y, z = axis[..., 0], axis[..., 1], axis[..., 2]
+    return np.degrees(np.stack([np.arctan2(-y, z), np.arctan2(x, z), np.arctan2(np.hypot(x, y), z)], axis=-1))

@@ -19,7 +19,7 @@ import exudyn.itemInterface as items
 import exudyn.utilities as eu
 
 from models import graphics, panel as panel_module
-from models.geometry import BEARING_AXIS
+from models.geometry import BEARING_AXIS, axis_tilt_deg
 
 
 @dataclass(frozen=True)
@@ -129,11 +129,7 @@ def build(mbs, params, connection_module, sensor_dir=None, spinning=True, co_mov
 def _tilt_deg(rotation_bus, rotation_camera) -> np.ndarray:
     """Camera attitude error (MODEL-NOTES §4.6): tilt of the camera's bearing axis relative to
     the bus, about the bus x and y axes, and its magnitude; spin about the axis excluded [deg]."""
-    axis = np.asarray(rotation_bus).T @ np.asarray(rotation_camera) @ np.asarray(BEARING_AXIS)
-    tilt_x = np.arctan2(-axis[1], axis[2])
-    tilt_y = np.arctan2(axis[0], axis[2])
-    magnitude = np.arctan2(np.hypot(axis[0], axis[1]), axis[2])
-    return np.degrees([tilt_x, tilt_y, magnitude])
+    return axis_tilt_deg(np.asarray(rotation_bus).T @ np.asarray(rotation_camera) @ np.asarray(BEARING_AXIS))
 
 
 def add_user_sensor(mbs, name, inputs, function, sensor_dir=None):

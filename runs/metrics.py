@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from models import momentum, panel as panel_module
+from models.geometry import axis_tilt_deg
 from models.maneuvers import profile
 from models.satellite import Bodies, system_mass_centre
 
@@ -44,12 +45,6 @@ def dominant_frequency_hz(times, signals) -> float:
     power = np.sum(np.abs(np.fft.rfft(signals * window, axis=0)) ** 2, axis=1)
     frequencies = np.fft.rfftfreq(len(times), d=float(np.mean(np.diff(times))))
     return float(frequencies[1 + np.argmax(power[1:])])
-
-
-def tilt_deg(rotations) -> np.ndarray:
-    """Angle between the bearing (z) axis of `rotations` (nt, 3, 3) and z [deg]."""
-    axis = rotations[:, :, 2]
-    return np.degrees(np.arctan2(np.hypot(axis[:, 0], axis[:, 1]), axis[:, 2]))
 
 
 def commanded_rotations(times, case, params) -> np.ndarray:
@@ -95,7 +90,7 @@ def summary_metrics(data, bodies: Bodies, params, case) -> dict:
         times = data["camera_rotation_matrix"][:, 0]
         camera = _series(data, "camera_rotation_matrix", 9).reshape(-1, 3, 3)
         relative = np.einsum("tji,tjk->tik", commanded_rotations(times, case, params), camera)
-        metrics["camera_pointing_error_max_deg"] = float(np.max(tilt_deg(relative)))
+        metrics["camera_pointing_error_max_deg"] = float(np.max(axis_tilt_deg(relative[:, :, 2])[:, 2]))
     if case.drive is None:
         linear_drift, angular_drift = momentum.momentum_drift(momentum_parts(data, bodies),
                                                               system_mass_centre(params))
