@@ -270,18 +270,20 @@ def _run_case(case, connections, params, out: Path, overwrite: bool) -> None:
 def _paper(params, out: Path, overwrite: bool, publish, argv) -> None:
     """Run what is missing of every case and connection (finished runs with the same parameters
     are reused, so an interrupted reproduction resumes), then write the report."""
+    pending = {}
     for case in CASES.values():
-        pending = [c for c in CONNECTIONS
-                   if overwrite or not outputs.finished_with(outputs.run_folder(out, case.name, c), params)]
-        for connection in pending:
-            if not overwrite and outputs.run_folder(out, case.name, connection).exists():
+        for connection in CONNECTIONS:
+            folder = outputs.run_folder(out, case.name, connection)
+            if not overwrite and outputs.finished_with(folder, params):
+                print(f"[{case.name}/{connection}] reusing {folder}")
+            elif not overwrite and folder.exists():    # refuse before spending any time
                 raise outputs.OutputError(
-                    f"{outputs.run_folder(out, case.name, connection)} holds a run made with other "
-                    "parameters (or unfinished); pass --overwrite to rerun it or --out DIR to write elsewhere")
-        for connection in [c for c in CONNECTIONS if c not in pending]:
-            print(f"[{case.name}/{connection}] reusing {outputs.run_folder(out, case.name, connection)}")
-        if pending:
-            _run_case(case, pending, params, out, overwrite)
+                    f"{folder} holds a run made with other parameters (or unfinished); pass "
+                    "--overwrite to rerun it or --out DIR to write elsewhere")
+            else:
+                pending.setdefault(case, []).append(connection)
+    for case, connections in pending.items():
+        _run_case(case, connections, params, out, overwrite)
     path = report.build(out, params, "python -m runs " + " ".join(argv))
     print(f"report -> {path}")
     if publish is not None:
