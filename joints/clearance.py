@@ -12,6 +12,14 @@ written twice from the same ContactLaw: in plain Python (the readable reference,
 python) and as exudyn.symbolic expressions (force_law = symbolic), where the branches become
 IfThenElse / max and δ̇⁻ is a named variable set once per step. It is not linear, so it has no
 built-in Exudyn connector (force_law = builtin is refused: parameter_problems).
+
+Friction (friction_coefficient > 0): Ambrósio's modified Coulomb law (Ambrósio 2003; used in
+clearance joints by Flores et al. 2008) at each contact, F_t = -μ c_d(|s|) F_n s/|s| with s the
+slip velocity of the journal's surface over the bearing's, c_d rising linearly from 0 at
+friction_velocity_low to 1 at friction_velocity_high. Radial contacts: at the journal's surface
+point R_J n, a force and its moment about the journal centre; thrust faces: the spin's slip
+R_J ω_z gives a torque about the axis (the faces' lateral sliding is left out, docs/scan.md).
+With friction_coefficient = 0 none of it is built, and the bearing is exactly the frictionless one.
 """
 from __future__ import annotations
 
@@ -22,6 +30,7 @@ from dataclasses import dataclass, field
 from joints.attachment import Attachment
 from joints.connection import Connection
 from joints.bearing import BearingConnector, ReactionMoment, connector_states, evaluated_states
+from joints.loads import connector_load
 from models.geometry import bearing_center, radial_bearing_positions
 from models.parameters import ParameterError
 
@@ -129,6 +138,67 @@ def axial_force_expression(sym, law: ContactLaw, u, v, clearance, impact_upper, 
                         - law.expression(sym, upper, upper_rate, impact_upper))
 
 
+def friction_factor(slip, low, high, sym=None):
+    """Ambrósio's dynamic correction coefficient c_d: 0 up to `low`, linear to 1 at `high`
+    (a slip speed [m/s]); written with min / max so that the symbolic form (`sym` =
+    exudyn.symbolic) is the same expression."""
+    lower, upper = (min, max) if sym is None else (sym.min, sym.max)
+    return lower(upper((slip - low) / (high - low), 0.0), 1.0)
+
+
+@dataclass(frozen=True)
+class FrictionLaw:
+    """Ambrósio's modified Coulomb law (Ambrósio 2003): F_t = -μ c_d(|s|) F_n s / |s|."""
+    coefficient: float     # μ
+    low: float             # slip speed below which there is no friction [m/s]
+    high: float            # slip speed from which it is full Coulomb friction [m/s]
+    radius: float          # journal radius: where the radial contacts slip, and the thrust faces' [m]
+
+    def ratio(self, slip_squared, sym=None):
+        """-μ c_d(|s|) / |s|: the friction force is this times F_n times the slip velocity s.
+        Dividing by max(|s|, low) is exact where c_d > 0 and harmless where it is 0 (no
+        division by zero at rest, for either form); `slip_squared` = |s|²."""
+        sqrt, upper = (math.sqrt, max) if sym is None else (sym.sqrt, sym.max)
+        speed = sqrt(slip_squared)
+        return -self.coefficient * friction_factor(speed, self.low, self.high, sym) / upper(speed, self.low)
+
+    def radial(self, normal, u, v, w, eccentricity, sym=None):
+        """Load on the journal (fx, fy, fz, mx, my, mz; moment about its centre) of a radial
+        contact pressed with `normal`, friction included: u, v, w the journal centre's offset,
+        velocity and angular velocity relative to the housing, `eccentricity` = |u_xy| (the
+        normal n = u_xy / |u_xy| points from the bearing centre to the journal centre).
+
+        The contact point is R_J n from the journal centre; its slip, the surface velocity
+        v + w × R_J n less its normal part, is s_t t + s_z e_z with t = e_z × n,
+        s_t = v · t + R_J w_z and s_z = v_z + R_J (w_x n_y - w_y n_x). With
+        k = F_n ratio(|s|²), F = -F_n n + k (s_t t + s_z e_z) and the moment R_J n × F =
+        R_J k (n_y s_z, -n_x s_z, s_t). Each output references the normal force once and the
+        eccentricity as few times as it can: an exudyn.symbolic tree evaluates a shared
+        subexpression at every reference."""
+        r = self.radius
+        nx, ny = u[0] / eccentricity, u[1] / eccentricity
+        tangential = (u[0] * v[1] - u[1] * v[0]) / eccentricity + r * w[2]
+        axial = v[2] + r * (w[0] * u[1] - w[1] * u[0]) / eccentricity
+        ratio = self.ratio(tangential * tangential + axial * axial, sym)
+        return (normal * (-nx - ratio * tangential * ny), normal * (-ny + ratio * tangential * nx),
+                normal * ratio * axial, normal * (r * ratio * axial * ny), normal * (-r * ratio * axial * nx),
+                normal * (r * ratio * tangential))
+
+    def thrust(self, normal, spin, sym=None):
+        """Torque about the axis [N m] of the friction at a thrust face pressed with `normal`,
+        the journal spinning at `spin` relative to the bearing: slip R_J spin at radius R_J."""
+        slip = self.radius * spin
+        return normal * (self.ratio(slip * slip, sym) * slip * self.radius)
+
+
+def friction_law(params) -> FrictionLaw | None:
+    """The bearing's friction, or None without it (friction_coefficient = 0)."""
+    if params["friction_coefficient"] == 0.0:
+        return None
+    return FrictionLaw(params["friction_coefficient"], params["friction_velocity_low"],
+                       params["friction_velocity_high"], params["journal_radius"])
+
+
 def contact_law(params, radial_clearance=None) -> ContactLaw:
     """The contact law of a journal in a bearing `radial_clearance` larger (default
     clearance_radial)."""
@@ -183,6 +253,7 @@ class ClearanceBearing:
         self.radial_clearance = params["clearance_radial"] if radial_clearance is None else radial_clearance
         self.axial_clearance = params["clearance_axial"] if axial_clearance is None else axial_clearance
         self.law = contact_law(params, self.radial_clearance)
+        self.friction = friction_law(params)
         self.memory = ImpactMemory()
 
     def radial_force(self, plane, u, v):
@@ -194,6 +265,47 @@ class ClearanceBearing:
         (upper, upper_rate), (lower, lower_rate) = axial_gaps(u[2], v[2], self.axial_clearance)
         return 0.0, 0.0, (self.law.force(lower, lower_rate, self.memory.approach[3])
                           - self.law.force(upper, upper_rate, self.memory.approach[2]))
+
+    def radial_load(self, plane, u, v, w):
+        """radial_force plus its friction: (fx, fy, fz, mx, my, mz) on the journal, the moment
+        about the journal centre; `w` is the journal's angular velocity relative to the housing."""
+        penetration, nx, ny, rate = radial_gap(u, v, self.radial_clearance)
+        normal = self.law.force(penetration, rate, self.memory.approach[plane])
+        if normal == 0.0:
+            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return self.friction.radial(normal, u, v, w, penetration + self.radial_clearance)
+
+    def axial_load(self, u, v, w):
+        """axial_force plus the thrust faces' friction torque: (0, 0, fz, 0, 0, mz)."""
+        (upper, upper_rate), (lower, lower_rate) = axial_gaps(u[2], v[2], self.axial_clearance)
+        upper_force = self.law.force(upper, upper_rate, self.memory.approach[2])
+        lower_force = self.law.force(lower, lower_rate, self.memory.approach[3])
+        torque = self.friction.thrust(upper_force + lower_force, w[2]) if upper_force or lower_force else 0.0
+        return 0.0, 0.0, lower_force - upper_force, 0.0, 0.0, torque
+
+    def load_expressions(self, sym, impact_velocities):
+        """radial_load of each plane and axial_load on exudyn.symbolic (u, v, w), as
+        force_expressions."""
+        law, friction, radial, axial = self.law, self.friction, self.radial_clearance, self.axial_clearance
+
+        def radial_load(u, v, w, impact_velocity):
+            eccentricity = sym.sqrt(u[0] * u[0] + u[1] * u[1])
+            penetration = eccentricity - radial
+            normal = law.expression(sym, penetration, (u[0] * v[0] + u[1] * v[1]) / eccentricity, impact_velocity)
+            zero = sym.Real(0.0)
+            return tuple(sym.IfThenElse(penetration > 0.0, value, zero)
+                         for value in friction.radial(normal, u, v, w, eccentricity, sym))
+
+        def axial_load(u, v, w):
+            (upper, upper_rate), (lower, lower_rate) = axial_gaps(u[2], v[2], axial)
+            upper_force = law.expression(sym, upper, upper_rate, impact_velocities[2])
+            lower_force = law.expression(sym, lower, lower_rate, impact_velocities[3])
+            zero = sym.Real(0.0)
+            return (zero, zero, lower_force - upper_force, zero, zero,
+                    friction.thrust(upper_force + lower_force, w[2], sym))
+
+        return (lambda u, v, w: radial_load(u, v, w, impact_velocities[0]),
+                lambda u, v, w: radial_load(u, v, w, impact_velocities[1]), axial_load)
 
     def force_expressions(self, sym, impact_velocities):
         """radial_force of each plane and axial_force as functions of exudyn.symbolic (u, v),
@@ -239,9 +351,11 @@ def parameter_problems(params) -> list[str]:
 
 
 def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
-    """Connectors at the two support planes and at the thrust bearing (joints.bearing), the
-    reaction moment, the impact memory and the step control, and two sensor files:
-    journal_offset (radial offset at each plane and axial offset, m) and contact_force (N)."""
+    """Connectors at the two support planes and at the thrust bearing (joints.bearing; with
+    friction FrictionalConnector), the reaction moment, the impact memory and the step control,
+    and two sensor files: journal_offset (radial offset at each plane and axial offset, m) and
+    contact_force (normal force at each plane and axial force, N). With friction the summary
+    has the friction work (FrictionMeter), and a backward whirl ends the run (WhirlWatch)."""
     import exudyn as exu
 
     from models.sensors import add_user_sensor   # Exudyn: imported only to assemble
@@ -251,20 +365,45 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
         raise ParameterError("\n".join(problems))
     bearing = ClearanceBearing(params)
     lower, upper = radial_bearing_positions(params)
-    forces = (functools.partial(bearing.radial_force, 0), functools.partial(bearing.radial_force, 1),
-              bearing.axial_force)
+    positions = (lower, upper, bearing_center(params))
     impact_velocities = impact_velocity_variables(params)
-    expressions = (bearing.force_expressions(exu.symbolic, impact_velocities) if impact_velocities
-                   else (None, None, None))
     sensors, connectors = {}, []
-    for name, position, force, expression in zip(("radial_lower", "radial_upper", "axial"),
-                                                 (lower, upper, bearing_center(params)), forces, expressions,
-                                                 strict=True):
-        connector = BearingConnector(mbs, bodies, params, position, force, expression)
+    if bearing.friction is None:
+        forces = (functools.partial(bearing.radial_force, 0), functools.partial(bearing.radial_force, 1),
+                  bearing.axial_force)
+        expressions = (bearing.force_expressions(exu.symbolic, impact_velocities) if impact_velocities
+                       else (None, None, None))
+        connectors = [BearingConnector(mbs, bodies, params, position, force, expression)
+                      for position, force, expression in zip(positions, forces, expressions, strict=True)]
+    else:
+        loads = (functools.partial(bearing.radial_load, 0), functools.partial(bearing.radial_load, 1),
+                 bearing.axial_load)
+        normals = (functools.partial(bearing.radial_force, 0), functools.partial(bearing.radial_force, 1),
+                   bearing.axial_force)
+        expressions = (bearing.load_expressions(exu.symbolic, impact_velocities) if impact_velocities
+                       else (None, None, None))
+        connectors = [FrictionalConnector(mbs, bodies, params, position, load, normal, expression)
+                      for position, load, normal, expression in zip(positions, loads, normals, expressions,
+                                                                    strict=True)]
+    for name, connector in zip(("radial_lower", "radial_upper", "axial"), connectors, strict=True):
         sensors[f"journal_{name}_offset"] = connector.offset_sensor
-        connectors.append(connector)
     ReactionMoment(mbs, bodies.bus_node, connectors)
     contact = ContactSteps(bearing, connectors, params, impact_velocities)
+    meter = FrictionMeter(connectors) if bearing.friction is not None else None
+    watch = (WhirlWatch(params["clearance_whip_whirl_ratio"], params["clearance_whip_min_spin"],
+                        params["clearance_whip_duration"]) if meter is not None else None)
+    start_of_step = exu.ConfigurationType.StartOfStep
+
+    def pre_step(mbs_, t):
+        """The contacts' hook, then with friction the friction meter and the whirl watch."""
+        running = contact.pre_step(mbs_, t)
+        if meter is not None:
+            t0 = mbs_.systemData.GetTime(start_of_step)
+            loaded = contact.loaded()
+            meter.start_step(mbs_, t0, contact.states, loaded)
+            if watch.update(t0, *contact.states[0], connectors[0].spin[2], loaded[0]):
+                running = False       # a result up to here (ended)
+        return running
 
     def journal_offset(mbs_, t, inputs, factors, configuration):
         (ul, _), (uu, _), (ua, _) = connector_states(mbs_, connectors)
@@ -275,14 +414,159 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
         return [math.hypot(*bearing.radial_force(0, ul, vl)[:2]),
                 math.hypot(*bearing.radial_force(1, uu, vu)[:2]), bearing.axial_force(ua, va)[2]]
 
+    arms = [position - bearing_center(params) for position in positions]
+
+    def bearing_load(mbs_):
+        states = connector_states(mbs_, connectors)
+        if meter is None:
+            return connector_load([(u, c.force(u, v)) for c, (u, v) in zip(connectors, states, strict=True)],
+                                  arms)
+        spins = angular_velocities(mbs_, connectors)
+        return connector_load([(u, c.load(u, v, w)) for c, (u, v), w in zip(connectors, states, spins,
+                                                                           strict=True)], arms)
+
     sensors["journal_offset"] = add_user_sensor(mbs, "journal_offset", [], journal_offset, sensor_dir)
     sensors["contact_force"] = add_user_sensor(mbs, "contact_force", [], contact_force, sensor_dir)
     solver = {"newton_relative_tolerance": params["clearance_newton_relative_tolerance"],
               "newton_absolute_tolerance": params["clearance_newton_absolute_tolerance"]}
-    return Attachment(sensors, lambda sensor_data: bearing.summary(), contact.problem, solver,
-                      step_control=STEP_CONTROL,
+
+    def summarize(sensor_data):
+        return {**bearing.summary(), **({"friction_work_j": meter.work} if meter is not None else {})}
+
+    return Attachment(sensors, summarize, contact.problem, solver, step_control=STEP_CONTROL,
                       keep=(*impact_velocities, *(c.symbolic for c in connectors if c.symbolic is not None)),
-                      pre_step=(contact.pre_step,), post_newton=(contact.post_newton,))
+                      pre_step=(pre_step if meter is not None else contact.pre_step,),
+                      post_newton=(contact.post_newton,), bearing_load=bearing_load,
+                      ended=lambda: watch.found if watch is not None else None)
+
+
+
+def angular_velocities(mbs, connectors) -> list:
+    """The journal's angular velocity relative to the housing at each connector (housing
+    frame, lists of floats)."""
+    import exudyn as exu
+
+    variable = exu.OutputVariableType.AngularVelocityLocal
+    return [mbs.GetObjectOutput(c.index, variable).tolist() for c in connectors]
+
+
+class FrictionalConnector(BearingConnector):
+    """A BearingConnector whose law also takes the journal's relative angular velocity w and
+    gives a torque: `load(u, v, w)` -> (fx, fy, fz, mx, my, mz) on the journal (housing frame),
+    `expression` the same law on exudyn.symbolic values, recorded once; `normal(u, v)`, its
+    normal force alone (the frictionless law, for the friction power). The connector applies
+    the moment as a pair (on the journal and, reversed, on the bus); the force as a
+    BearingConnector does, the bus also carrying the reaction -u x f (joints.bearing.ReactionMoment
+    reads each evaluation: the Python law's `reaction` and `arguments`, the symbolic one's
+    `recorded` variables and force expressions). `spin` is w as the bearing last queried it (at
+    a step start, FrictionMeter), and `force(u, v)` the law's force there."""
+
+    def __init__(self, mbs, bodies, params, position, load, normal, expression=None):
+        self.load, self.normal, self.spin = load, normal, [0.0, 0.0, 0.0]
+        # built as a Python connector (its user function is this class's _spring_force), then,
+        # for the symbolic law, given the recorded function instead
+        super().__init__(mbs, bodies, {**params, "force_law": "python"}, position, self.held_force)
+        self.force_law = params["force_law"]
+        if self.force_law == "symbolic":
+            self.symbolic, self.recorded = _record_load(mbs, self.index, expression)
+            mbs.SetObjectParameter(self.index, "springForceTorqueUserFunction", self.symbolic)
+
+    def held_force(self, u, v):
+        return self.load(u, v, self.spin)[:3]
+
+    def _spring_force(self, mbs, t, item, u, rotation, v, angular_velocity, stiffness, damping,
+                      rot0, rot1, offset):
+        load = self.load(u, v, angular_velocity)
+        fx, fy, fz = load[:3]
+        self.arguments = (u, v)
+        self.reaction = (u[2] * fy - u[1] * fz, u[0] * fz - u[2] * fx, u[1] * fx - u[0] * fy)   # -u x f
+        return [-x for x in load]   # the connector expects the restoring force and torque
+
+
+def _record_load(mbs, connector, load):
+    """`load` (u, v, w -> six exudyn.symbolic values) recorded as the connector's symbolic
+    spring function. Returns the function and (u, v, f): its displacement and velocity
+    variables and the force expressions on them (for joints.bearing.ReactionMoment)."""
+    from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+    recorded = []
+
+    # the recorder requires exactly these argument names and their number
+    def spring(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness,
+               damping, rotJ0, rotJ1, offset):
+        values = load(displacement, velocity, angularVelocity)
+        recorded.append((displacement, velocity, values[:3]))
+        return [-x for x in values]
+
+    function = CreateSymbolicUserFunction(mbs, spring, "springForceTorqueUserFunction", connector)
+    return function, recorded[0]
+
+
+class WhirlWatch:
+    """Friction-driven backward whirl (dry whip) of the journal: in contact at a support plane,
+    its centre orbiting against its spin faster than `ratio` times the spin, the spin at least
+    `min_spin`, for at least `duration` of accepted steps. Beyond its onset the contact forces
+    grow to hundreds of kN at tens of µm penetration, where neither the Hertz law nor a real
+    bearing holds: the run ends there, as a result (joints.attachment.Attachment.ended)."""
+
+    def __init__(self, ratio: float, min_spin: float, duration: float):
+        self.ratio, self.min_spin, self.duration = ratio, min_spin, duration
+        self.since = None       # start of the current backward whirl, if any
+        self.found = None       # the message once it has lasted `duration`
+
+    def update(self, t0, u, v, spin, touching) -> bool:
+        """At the start of the step from t0: the plane's offset u and velocity v, the journal's
+        spin about the axis and whether it touches there. True once the whirl has lasted."""
+        radius_squared = u[0] * u[0] + u[1] * u[1]
+        rate = (u[0] * v[1] - u[1] * v[0]) / radius_squared if radius_squared > 0.0 else 0.0
+        if not (touching and abs(spin) >= self.min_spin and rate * spin < 0.0 and abs(rate) > self.ratio * abs(spin)):
+            self.since = None
+            return False
+        if self.since is None:
+            self.since = t0
+        if t0 - self.since >= self.duration and self.found is None:
+            self.found = (f"the journal whirls backward (friction-driven dry whip) from t = {self.since:.6g} s: its "
+                          f"centre orbits at {rate:.4g} rad/s against a spin of {spin:.4g} rad/s, beyond "
+                          f"clearance_whip_whirl_ratio = {self.ratio:g} times it; the contact forces past this "
+                          "point are beyond the Hertz law and a real bearing")
+        return self.found is not None
+
+
+class FrictionMeter:
+    """Energy dissipated by friction [J] over the accepted steps: at each step start the
+    friction power of the state there, trapezoidal in time. The power of a connector's load
+    on the journal's relative motion is f · v + m · w (f at the journal centre, m about it:
+    F · v_c at the contact point); less that of its normal force alone, f_n · v, it is the
+    friction's, F_t · s. The spins it queries stay in the connectors (FrictionalConnector.spin,
+    for the whirl watch)."""
+
+    def __init__(self, connectors):
+        self.connectors = connectors
+        self.work = 0.0
+        self.last = None            # (time, power) at the start of the last step
+
+    def start_step(self, mbs, t0, states, touching) -> None:
+        """At the start of the step from t0, with the connectors' (u, v) `states` and whether
+        each is `touching` (only those can rub)."""
+        if any(touching):
+            spins = angular_velocities(mbs, self.connectors)
+            for connector, spin in zip(self.connectors, spins, strict=True):
+                connector.spin = spin
+        if self.last is not None and self.last[0] == t0:
+            return                  # a redone step
+        power = 0.0
+        for connector, (u, v), rubbing in zip(self.connectors, states, touching, strict=True):
+            if rubbing:
+                w = connector.spin
+                load, normal = connector.load(u, v, w), connector.normal(u, v)
+                power += ((load[0] - normal[0]) * v[0] + (load[1] - normal[1]) * v[1] + (load[2] - normal[2]) * v[2]
+                          + load[3] * w[0] + load[4] * w[1] + load[5] * w[2])
+        if self.last is not None:
+            self.work -= 0.5 * (power + self.last[1]) * (t0 - self.last[0])
+        self.last = (t0, power)
+
+
+STEP_CONTROL = "step_size in free flight, contact_steps_per_impact per contact"
 
 
 STEP_CONTROL = "step_size in free flight, contact_steps_per_impact per contact"
@@ -326,6 +610,11 @@ class ContactSteps:
     def post_newton(self, mbs, t):
         step = t - mbs.systemData.GetTime(self._start_of_step)
         return self.step.check(t, step, evaluated_states(mbs, self.connectors))
+
+    def loaded(self) -> tuple:
+        """Per connector, whether a contact of it is closed at the step start."""
+        touching = [penetration > 0.0 for penetration, _ in self.gaps]
+        return touching[0], touching[1], touching[2] or touching[3]
 
     def problem(self):
         return self.step.failure

@@ -29,6 +29,7 @@ from joints.attachment import Attachment
 from joints.clearance import STEP_CONTROL, ClearanceBearing, ContactSteps, impact_velocity_variables
 from joints.connection import Connection
 from joints.bearing import BearingConnector, ReactionMoment, connector_states
+from joints.loads import connector_load
 from models.geometry import bearing_center, radial_bearing_positions
 from models.hooks import combine_post_newton
 from models.parameters import ParameterError
@@ -298,10 +299,16 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
         next_check[0] = t + check_period
         return excursion.check(states, t)     # False stops the solver
 
+    arms = [position - bearing_center(params) for _, position, _, _ in _bearings(params)]
+
+    def bearing_load(mbs_):
+        states = connector_states(mbs_, connectors)
+        return connector_load([(u, c.force(u, v)) for c, (u, v) in zip(connectors, states, strict=True)], arms)
+
     return Attachment(sensors, lambda sensor_data: summarize(sensor_data, params),
                       problem=excursion.problem,
                       keep=tuple(c.symbolic for c in connectors if c.symbolic is not None),
-                      pre_step=(pre_step,))
+                      pre_step=(pre_step,), bearing_load=bearing_load)
 
 
 class _ExcursionCheck:
@@ -440,10 +447,16 @@ def _attach_extended(mbs, bodies, params, sensor_dir=None) -> Attachment:
     def problem():
         return (contact.problem() if contact is not None else None) or excursion.problem()
 
+    arms = [position - bearing_center(params) for _, position, _, _ in _bearings(params)]
+
+    def bearing_load(mbs_):     # magnetic and touchdown forces, as the connectors' laws give them
+        states = connector_states(mbs_, connectors)
+        return connector_load([(u, c.force(u, v)) for c, (u, v) in zip(connectors, states, strict=True)], arms)
+
     return Attachment(sensors, summary, problem, solver, step_control="; ".join(control) or "fixed step",
                       keep=(*inputs.symbols(), *impact_velocities,
                             *(c.symbolic for c in connectors if c.symbolic is not None)),
-                      pre_step=hooks, post_newton=(post_newton,))
+                      pre_step=hooks, post_newton=(post_newton,), bearing_load=bearing_load)
 
 
 def digital_settings(params) -> amb.DigitalSettings:

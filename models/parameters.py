@@ -278,6 +278,95 @@ _DEFINITIONS = (
        "paper, the ensembles perturb it (a motion every connection allows)", ANY),
 )
 
+# --- Rotating scan (docs/scan.md): the scanning camera, its unbalance, the friction of the
+# mechanical bearing and the attitude-controlled bus. The unbalance defaults follow from the
+# balance grade at the default scan rate and from the Table 1 camera above.
+_TABLE_1 = {p.name: p.value for p in _DEFINITIONS}
+SCAN_RATE = 2.0 * math.pi            # rad/s: one revolution per second (choice, see scan_rate)
+BALANCE_GRADE = 2.5e-3               # m/s: ISO 21940-11 G 2.5 (the grade is e_per Ω in mm/s)
+
+
+def _permissible_unbalance(mass, grade, rate):
+    """ISO 21940-11: U_per = m e_per, e_per = G / Ω (G in m/s) [kg m]."""
+    return mass * grade / abs(rate)
+
+
+def _cylinder_length(mass, axial, transverse):
+    """Length h of the solid cylinder with the camera's mass and inertias:
+    I_a = m r²/2, I_t = m (3 r² + h²)/12, so h² = (12 I_t - 6 I_a)/m [m]."""
+    return math.sqrt((12.0 * transverse - 6.0 * axial) / mass)
+
+
+_STATIC_UNBALANCE = _permissible_unbalance(_TABLE_1["camera_mass"], BALANCE_GRADE, SCAN_RATE)
+_DEFINITIONS += (
+    _p("drive", "case", "-",
+       "choice: how the bus moves; 'case' is each case's own (prescribed: the exact attitude history "
+       "of Sec. 4.3; controlled: free-floating bus under an attitude controller; free: no control)",
+       choices=("case", "prescribed", "controlled", "free")),
+    _p("scan_rate", SCAN_RATE, "rad/s",
+       "choice: 1 rev/s, as the paper's ref. [1] gives no rate; the studies sweep it; its sign "
+       "is the direction (about the bus's +z)", ANY),
+    _p("scan_motor_kp", 250.0, "N m s/rad",
+       "choice: PI speed loop at 2 Hz, critically damped, for the 10 kg m^2 camera: 2 ζ ω_n J_a", NON_NEGATIVE),
+    _p("scan_motor_ki", 1600.0, "N m/rad", "choice: with scan_motor_kp, ω_n² J_a (ω_n = 2π 2 Hz)",
+       NON_NEGATIVE),
+    _p("scan_motor_torque_limit", 5.0, "N m",
+       "choice: spins the camera up to scan_rate in J_a Ω / T = 12.6 s", POSITIVE),
+    _p("camera_balance_grade", BALANCE_GRADE, "m/s",
+       "ISO 21940-11 balance grade G 2.5 (e_per Ω = 2.5 mm/s, precision machinery); sets the unbalance "
+       "defaults", POSITIVE),
+    _p("camera_static_unbalance", _STATIC_UNBALANCE, "kg m",
+       "ISO 21940-11 G 2.5 at scan_rate: U_s = m G / Ω (centroid offset 0.40 mm from the axis)", NON_NEGATIVE),
+    _p("camera_dynamic_unbalance",
+       _STATIC_UNBALANCE * _cylinder_length(_TABLE_1["camera_mass"], _TABLE_1["camera_inertia"][2],
+                                            _TABLE_1["camera_inertia"][0]) / 2.0, "kg m^2",
+       "ISO 21940-11 G 2.5 at scan_rate as a couple: U_s/2 at each end of the Table 1 camera's "
+       "equivalent solid cylinder (h = 1.41 m), U_d = U_s h / 2 (product of inertia)", NON_NEGATIVE),
+    _p("camera_static_unbalance_phase", 0.0, "rad", "choice: direction of the centroid offset from camera x",
+       ANY),
+    _p("camera_dynamic_unbalance_phase", 0.0, "rad",
+       "choice: direction of the couple's plane from camera x", ANY),
+    _p("friction_coefficient", 0.1, "-",
+       "Marks' Standard Handbook for Mechanical Engineers, Table 3.2.1: hard steel on hard steel, "
+       "lubricated, sliding 0.03-0.12 (dry 0.42); the upper end", NON_NEGATIVE),
+    _p("friction_velocity_low", 1e-4, "m/s",
+       "choice: the value of Ambrósio (2003) and Flores et al. (2008); no friction below this slip velocity", POSITIVE),
+    _p("friction_velocity_high", 1e-2, "m/s",
+       "choice: the value of Ambrósio (2003) and Flores et al. (2008); full Coulomb friction above this "
+       "slip velocity", POSITIVE),
+    _p("clearance_whip_whirl_ratio", 10.0, "-",
+       "choice: a journal in contact whose centre orbits against its spin faster than this many "
+       "times the spin is in backward whirl (rolling whirl: R_J / c = 250 times; the unbalance's "
+       "forward whirl: once); the run ends there (docs/scan.md)", POSITIVE),
+    _p("clearance_whip_min_spin", 1.0, "rad/s",
+       "choice: the backward-whirl watch needs the journal to spin at least this fast relative to "
+       "the bearing (a slowly turning journal cannot whirl violently)", POSITIVE),
+    _p("clearance_whip_duration", 0.05, "s",
+       "choice: how long the backward whirl must last before the run ends (tens of whirl periods)",
+       POSITIVE),
+    _p("attitude_bandwidth_hz", 0.05, "Hz",
+       "choice: well below the panel's first mode (0.33 Hz), as flexible spacecraft are controlled "
+       "(Wie 2008, Sidi 1997); 0.02-0.1 Hz is typical", POSITIVE),
+    _p("attitude_damping_ratio", 0.7, "-", "choice: the usual damping of a PD attitude loop", NON_NEGATIVE),
+    _p("attitude_torque_limit", 10.0, "N m",
+       "choice: per axis, control-moment-gyro class; covers the 20 deg maneuvers (3.1 N m peak) "
+       "and the scan motor's reaction (5 N m); reaction wheels give 0.2-1 N m (docs/scan.md)", POSITIVE),
+    _p("attitude_feedforward_fraction", 1.0, "-",
+       "choice: share of the feed-forward (commanded acceleration, gyroscopic and scan-motor "
+       "torques) the controller applies; 0 leaves the PD alone", Bounds(0.0, True, 1.0, True)),
+    _p("scan_spinup_duration", 20.0, "s", "choice: simulated time of scan_spinup (spin-up 12.6 s)", POSITIVE),
+    _p("scan_duration", 30.0, "s", "choice: simulated time of steady scanning in the scan case", POSITIVE),
+    _p("newton_contractivity", 0.5, "-",
+       "choice: Exudyn's default; the modified Newton method updates its Jacobian when an "
+       "iteration reduces the residual by less than this factor", FRACTION),
+    _p("scan_newton_contractivity", 0.05, "-",
+       "choice: newton_contractivity of the scan cases; the spinning camera's Euler parameters "
+       "age the Jacobian within steps (7.6 iterations a step at 0.5, 6 at 0.05; docs/scan.md)", FRACTION),
+    _p("scan_transient_duration", 5.0, "s",
+       "choice: the scan cases' analysis windows start this long after the start (or the spin-up)",
+       NON_NEGATIVE),
+)
+
 PARAMETERS: Mapping[str, Parameter] = MappingProxyType({p.name: p for p in _DEFINITIONS})
 
 
@@ -493,7 +582,8 @@ def run_durations(params) -> dict:
             "bench_clearance_duration": params["bench_clearance_duration"],
             "sin_t1 + sin_t2 + sin_t3 + settle_duration":
                 params["sin_t1"] + params["sin_t2"] + params["sin_t3"] + params["settle_duration"],
-            "quintic_duration + settle_duration": params["quintic_duration"] + params["settle_duration"]}
+            "quintic_duration + settle_duration": params["quintic_duration"] + params["settle_duration"],
+            "scan_duration": params["scan_duration"], "scan_spinup_duration": params["scan_spinup_duration"]}
 
 
 def _sampling_problems(params) -> list[str]:
@@ -546,6 +636,15 @@ def _limit_problems(params) -> list[str]:
     return problems
 
 
+def _friction_problems(params) -> list[str]:
+    """Ambrósio's law rises from friction_velocity_low to friction_velocity_high."""
+    low, high = params["friction_velocity_low"], params["friction_velocity_high"]
+    if low < high:
+        return []
+    return [f"friction_velocity_low = {low:g} m/s: must be below friction_velocity_high = {high:g} m/s "
+            "(the friction rises from no friction at the low slip speed to full Coulomb friction at the high one)"]
+
+
 def _panel_mesh_problems(params) -> list[str]:
     """A flexible panel whose mesh would have more than models.panel.MAX_ELEMENTS tetrahedra."""
     if params["panel_model"] != "ffrf":
@@ -566,12 +665,14 @@ def _panel_mesh_problems(params) -> list[str]:
 # only when each of its parameters is valid alone.
 _CROSS_CHECKS = (
     (("output_period", "solution_write_period", "free_duration", "flywheel_duration", "bench_clearance_duration",
-      "sin_t1", "sin_t2", "sin_t3", "settle_duration", "quintic_duration"), _sampling_problems),
+      "sin_t1", "sin_t2", "sin_t3", "settle_duration", "quintic_duration", "scan_duration", "scan_spinup_duration"),
+     _sampling_problems),
     (("sin_a1", "sin_a2", "sin_t1", "sin_t2", "sin_t3"), _sinusoidal_rest_problems),
     (("quintic_a3", "quintic_a4", "quintic_a5", "quintic_duration"), _quintic_rest_problems),
     (("mag_excursion_limit", "mag_air_gap", "contact_penetration_limit", "journal_radius", "mag_touchdown_gap"),
      _limit_problems),
     (("panel_model", "panel_length", "panel_width", "panel_mesh_size"), _panel_mesh_problems),
+    (("friction_velocity_low", "friction_velocity_high"), _friction_problems),
 )
 
 

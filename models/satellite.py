@@ -18,7 +18,7 @@ import exudyn as exu
 import exudyn.itemInterface as items
 import exudyn.utilities as eu
 
-from models import graphics, panel as panel_module
+from models import graphics, panel as panel_module, scan
 from models.geometry import BEARING_AXIS
 
 
@@ -42,9 +42,14 @@ def bus_inertia(params) -> eu.RigidBodyInertia:
                                com=params["bus_centroid"], inertiaTensorAtCOM=True)
 
 
-def camera_inertia(params) -> eu.RigidBodyInertia:
-    return eu.RigidBodyInertia(params["camera_mass"], np.diag(params["camera_inertia"]),
-                               com=[0.0, 0.0, 0.0], inertiaTensorAtCOM=True)
+def camera_inertia(params, unbalanced: bool = False) -> eu.RigidBodyInertia:
+    """About the camera node on the bearing axis: the Table 1 camera, centred on the axis, or,
+    `unbalanced` (the scan cases), with its static and dynamic unbalance (models.scan)."""
+    if not unbalanced:
+        return eu.RigidBodyInertia(params["camera_mass"], np.diag(params["camera_inertia"]),
+                                   com=[0.0, 0.0, 0.0], inertiaTensorAtCOM=True)
+    offset, inertia = scan.unbalanced_mass_distribution(params)
+    return eu.RigidBodyInertia(params["camera_mass"], inertia, com=list(offset), inertiaTensorAtCOM=True)
 
 
 def rigid_panel_inertia(params) -> eu.RigidBodyInertia:
@@ -57,6 +62,14 @@ def bus_node_position(params) -> np.ndarray:
     return (bus_inertia(params) + rigid_panel_inertia(params)).COM()
 
 
+def rigid_system_inertia(params) -> np.ndarray:
+    """Inertia tensor of the undeformed satellite, camera included as if fixed, about its mass
+    centre in body axes (kg m²): what the attitude controller assumes."""
+    body = (bus_inertia(params) + rigid_panel_inertia(params)
+            + camera_inertia(params).Translated(params["camera_centroid"]))
+    return np.asarray(body.InertiaCOM())
+
+
 def system_mass_centre(params) -> np.ndarray:
     """Mass centre of the undeformed satellite (body frame)."""
     masses = (params["bus_mass"], params["panel_mass"], params["camera_mass"])
@@ -64,34 +77,46 @@ def system_mass_centre(params) -> np.ndarray:
     return sum(m * np.asarray(c) for m, c in zip(masses, centroids, strict=True)) / sum(masses)
 
 
-def initial_motion(params, co_moving: bool, spinning: bool = True):
+def initial_motion(params, co_moving: bool, spinning: bool = True, camera_spin: float = 0.0):
     """Initial velocities (Sec. 4.2, docs/interpretations.md, 8).
 
     Bus and panel turn at `bus_initial_angular_velocity` about the satellite's mass centre.
     The camera is either at rest, or co-moving: carried along by the bus with zero spin about
     the bearing axis (what an ideal revolute joint imposes). Without `spinning` all is at rest
     (the maneuver and flywheel cases). Either way the camera then turns about the bearing axis
-    at `camera_initial_spin_rate` more (0 in the paper; the ensembles perturb it). Returns
+    at `camera_initial_spin_rate` more (0 in the paper; the ensembles perturb it), and at
+    `camera_spin` [rad/s] more again (a scan already under way; the bus does not spin then).
+    Returns
     (bus node velocity, bus angular velocity, camera velocity, camera angular velocity)."""
     omega = np.asarray(params["bus_initial_angular_velocity"] if spinning else (0.0, 0.0, 0.0), dtype=float)
     centre = system_mass_centre(params)
     bus_velocity = np.cross(omega, bus_node_position(params) - centre)
     axis = np.asarray(BEARING_AXIS)
-    spin = params["camera_initial_spin_rate"] * axis
+    spin = (params["camera_initial_spin_rate"] + camera_spin) * axis
     if not co_moving:
         return bus_velocity, omega, np.zeros(3), spin
     camera_velocity = np.cross(omega, np.asarray(params["camera_centroid"]) - centre)
     return bus_velocity, omega, camera_velocity, omega - omega.dot(axis) * axis + spin
 
 
-def build(mbs, params, connection, sensor_dir=None, spinning=True, co_moving=False):
+def build(mbs, params, connection, sensor_dir=None, spinning=True, co_moving=False, scanning=False,
+          camera_spin=0.0):
     """Add bus, panel, camera and `connection` (a joints.connection.Connection) to `mbs`;
     returns the bodies and the connection's Attachment (its sensors, hooks and metrics; its
     sensor files go to `sensor_dir`). `spinning`: start with the free case's spin
     (initial_motion); `co_moving`: the camera starts co-moving whatever camera_initial_state
-    says. Does not assemble."""
+    says; `scanning`: the camera has its unbalance (camera_inertia), and starts spinning at
+    `camera_spin` about the bearing axis, every body then translating so that the satellite's
+    linear momentum is zero (the unbalanced centroid circles). Does not assemble."""
     co_moving = co_moving or params["camera_initial_state"] == "co_moving" or connection.co_moving_start
-    bus_velocity, bus_omega, camera_velocity, camera_omega = initial_motion(params, co_moving, spinning)
+    bus_velocity, bus_omega, camera_velocity, camera_omega = initial_motion(params, co_moving, spinning,
+                                                                            camera_spin)
+    camera_body = camera_inertia(params, unbalanced=scanning)
+    centroid_velocity = np.cross(camera_omega, camera_body.COM())   # body frame = global frame at t = 0
+    if np.any(centroid_velocity):
+        total = params["bus_mass"] + params["panel_mass"] + params["camera_mass"]
+        drift = params["camera_mass"] * centroid_velocity / total
+        bus_velocity, camera_velocity = bus_velocity - drift, camera_velocity - drift
     bus_origin = bus_node_position(params)
     bus_body = bus_inertia(params).Translated(-bus_origin)
 
@@ -116,7 +141,6 @@ def build(mbs, params, connection, sensor_dir=None, spinning=True, co_moving=Fal
                                   graphicsDataList=graphics.bus(params, bus_origin, True))
         bus_node = mbs.GetObject(bus)["nodeNumber"]
 
-    camera_body = camera_inertia(params)
     camera = mbs.CreateRigidBody(name="camera", referencePosition=list(params["camera_centroid"]),
                                  inertia=camera_body, initialVelocity=list(camera_velocity),
                                  initialAngularVelocity=list(camera_omega),

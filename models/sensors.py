@@ -16,7 +16,7 @@ import exudyn.itemInterface as items
 
 from models.geometry import BEARING_AXIS, axis_tilt_deg
 
-DERIVED = ("bus_attitude", "camera_attitude_error")   # written to files like the node sensors
+DERIVED = ("bus_attitude", "camera_attitude_error", "camera_spin_rate")   # written like the node sensors
 
 
 def camera_tilt_deg(rotation_bus, rotation_camera) -> np.ndarray:
@@ -47,9 +47,19 @@ def add_user_sensor(mbs, name, inputs, function, sensor_dir=None):
         writeToFile=bool(file_name), fileName=file_name))
 
 
-def add_sensors(mbs, bodies, sensor_dir=None) -> dict:
+def camera_spin_rate(rotation_bus, omega_bus, omega_camera) -> np.ndarray:
+    """Spin rate of the camera relative to the bus about the bus's bearing axis [rad/s]:
+    rotations body to global (..., 3, 3), angular velocities global (..., 3)."""
+    axis = np.asarray(rotation_bus) @ np.asarray(BEARING_AXIS)
+    return np.sum(axis * (np.asarray(omega_camera) - np.asarray(omega_bus)), axis=-1)
+
+
+def add_sensors(mbs, bodies, sensor_dir=None, bearing_load=None) -> dict:
     """Node sensors of the satellite. Those with a file name go to `sensor_dir` (Exudyn's CSV
-    files); the rest are stored in memory only, for momentum, metrics and derived_sensors."""
+    files); the rest are stored in memory only, for momentum, metrics and derived_sensors.
+    `bearing_load(mbs)`, the connection's (joints.attachment.Attachment), gives the Python
+    sensors bearing_force (N) and bearing_moment (N m, about the bearing centre): the bearing's
+    load on the bus, bus axes, at the output times."""
     out = exu.OutputVariableType
 
     def node_sensor(name, node, variable, to_file=False):
@@ -72,16 +82,24 @@ def add_sensors(mbs, bodies, sensor_dir=None) -> dict:
                                                          bodies.panel["modal_node"], out.Coordinates)
         sensors["panel_modal_velocities"] = node_sensor("panel_modal_velocities",
                                                         bodies.panel["modal_node"], out.Coordinates_t)
+    if bearing_load is not None:
+        sensors["bearing_force"] = add_user_sensor(mbs, "bearing_force", [],
+                                                   lambda mbs_, t, i, f, c: list(bearing_load(mbs_)[0]), sensor_dir)
+        sensors["bearing_moment"] = add_user_sensor(mbs, "bearing_moment", [],
+                                                    lambda mbs_, t, i, f, c: list(bearing_load(mbs_)[1]), sensor_dir)
     return sensors
 
 
 def derived_sensors(data) -> dict:
     """The DERIVED sensors from the stored data (name -> array, time in column 0): the bus
-    attitude angles [deg] and the camera attitude error (camera_tilt_deg)."""
+    attitude angles [deg], the camera attitude error (camera_tilt_deg) and the camera's spin
+    rate relative to the bus (camera_spin_rate, rad/s)."""
     times = data["bus_rotation_matrix"][:, :1]
     bus, camera = (data[f"{body}_rotation_matrix"][:, 1:10].reshape(-1, 3, 3) for body in ("bus", "camera"))
+    spin = camera_spin_rate(bus, data["bus_angular_velocity"][:, 1:4], data["camera_angular_velocity"][:, 1:4])
     return {"bus_attitude": np.hstack([times, rotation_xyz_deg(bus)]),
-            "camera_attitude_error": np.hstack([times, camera_tilt_deg(bus, camera)])}
+            "camera_attitude_error": np.hstack([times, camera_tilt_deg(bus, camera)]),
+            "camera_spin_rate": np.hstack([times, spin[:, None]])}
 
 
 def write_sensor(sensor_dir, name: str, values: np.ndarray, precision: int) -> Path:

@@ -21,7 +21,7 @@ from joints import CONNECTIONS
 from models.parameters import ParameterError, resolve
 from runs.analysis.pointing import pointing_problems
 from runs.core import outputs
-from runs.core.cases import CASES, settled
+from runs.core.cases import CASES, case_problems, settled
 from runs.core.errors import SimulationError
 from runs.core.phases import phase
 from runs.sweeps.spec import DEFAULT_METRIC, Axis, Sweep, parse_axes
@@ -71,9 +71,11 @@ def parameters(params: Mapping | None = None, **overrides) -> Mapping:
 
 def check_runnable(connections: Sequence[str], params, allow_unstable: bool = False, case=None) -> None:
     """Refuse, as one ParameterError, what a chosen connection cannot run, and (unless
-    `allow_unstable`) gains that make it unstable; with `case`, its meaning of 'auto' values."""
+    `allow_unstable`) gains that make it unstable; with `case`, its meaning of 'auto' values
+    and what the case cannot run with (runs.core.cases.case_problems)."""
     params = settled(case, params) if case is not None else params
-    problems = [p for c in connections for p in CONNECTIONS[c].parameter_problems(params)]
+    problems = case_problems(case, params) if case is not None else []
+    problems += [p for c in connections for p in CONNECTIONS[c].parameter_problems(params)]
     if not allow_unstable:
         problems += [f"{p}; pass --allow-unstable (allow_unstable=True) to run it anyway"
                      for c in connections for p in CONNECTIONS[c].stability_problems(params)]
@@ -331,8 +333,9 @@ def sweep(case: str, connection: str, vary: Sequence[str | Axis], out: Path | st
     from runs.report.sweep_plots import plot
     from runs.sweeps.engine import run_sweep
 
-    case_named(case)
+    spec = case_named(case)
     connections_named([connection])
+    check_runnable([], parameters(params), True, spec)
     axes = [a for a in vary if isinstance(a, Axis)] + parse_axes([a for a in vary if not isinstance(a, Axis)])
     out = Path(out) if out is not None else Path("results", "sweeps", "-".join([case, connection,
                                                                                  *(a.name for a in axes)]))

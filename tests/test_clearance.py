@@ -1,8 +1,13 @@
 """Mechanical bearing with clearance: the Lankarani-Nikravesh law, single impacts against Hertz
 theory, a steady load, the geometric tilt limit, and conservation in the free case."""
+import json
 import math
+from pathlib import Path
+from types import SimpleNamespace
 
 import exudyn as exu
+import exudyn.itemInterface as items
+import exudyn.utilities as eu
 import numpy as np
 import pytest
 
@@ -11,6 +16,8 @@ from conftest import journal_model
 from joints import clearance
 from joints.clearance import contact_law, hertz_impact, hertz_stiffness, ln_force, material_compliance
 from models import momentum
+from models.geometry import bearing_center
+from models.hooks import StepHooks
 from models.parameters import resolve
 from models.satellite import bus_inertia, bus_node_position, camera_inertia, rigid_panel_inertia
 from runs.core.cases import CASES
@@ -172,3 +179,144 @@ def test_kinetic_energy_never_rises_across_an_impact(free_clearance):
     assert free.sum() > 100
     assert np.all(np.diff(free_energy) <= 1e-6 * free_energy[0])
     assert free_energy[-1] < 0.95 * free_energy[0]    # impacts did dissipate
+
+
+# --- Friction: Ambrósio's modified Coulomb law at the contacts (docs/scan.md)
+
+def test_friction_law_by_hand():
+    """c_d is 0 up to v0, 1/2 halfway, 1 from v1; the force opposes the slip with μ F_n at
+    full slip; a thrust face's torque opposes the spin, μ F_n R_J; a radial contact's moment
+    about the journal centre is R_J n × F_t."""
+    assert [clearance.friction_factor(s, 1e-4, 1e-2) for s in (0.0, 1e-4, 5.05e-3, 1e-2, 1.0)] == pytest.approx(
+        [0.0, 0.0, 0.5, 1.0, 1.0])
+    law = clearance.FrictionLaw(0.1, 1e-4, 1e-2, 0.025)
+    assert law.ratio(0.3**2 + 0.4**2) * 100.0 * np.array([0.3, -0.4]) == pytest.approx([-6.0, 8.0])
+    assert law.ratio(1e-10) == 0.0
+    assert law.thrust(100.0, 50.0) == pytest.approx(-0.1 * 100.0 * 0.025)
+    # contact on +x (u = c e_x), the journal spinning: its surface moves along +y there
+    load = law.radial(100.0, (1e-4, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 50.0), 1e-4)
+    assert load == pytest.approx((-100.0, -10.0, 0.0, 0.0, 0.0, -10.0 * 0.025))
+
+
+def test_without_friction_the_bearing_is_the_frictionless_one():
+    """friction_coefficient = 0 builds the frictionless connectors: the free case's first 0.05 s
+    gives the numbers of the code without friction (tests/data/clearance_frictionless.json, made
+    by that code at its last change, main 77e0d6c; equal bit for bit on the machine that recorded
+    them, 1e-9 allows for another's round-off)."""
+    stored = json.loads((Path(__file__).parent / "data" / "clearance_frictionless.json").read_text())
+    for force_law, expected in stored.items():
+        params = resolve({"free_duration": 0.05, "panel_model": "rigid", "force_law": force_law,
+                          "friction_coefficient": 0.0})
+        metrics = run(CASES["free"], "clearance", params).metrics
+        assert "friction_work_j" not in metrics
+        for name, value in expected.items():
+            assert metrics[name] == pytest.approx(value, rel=1e-9, abs=1e-15), (force_law, name)
+
+
+def _spinning_journal(params, velocity, spin, duration):
+    """The journal of _journal_model, spinning at `spin` about the axis and moving at
+    `velocity`, simulated for `duration`: (kinetic energy at the start and the end [J], the
+    summary, the journal offset sensor)."""
+    system = exu.SystemContainer()
+    mbs = system.AddSystem()
+    housing = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, 0.0], inertia=eu.InertiaCuboid(1e9 / 8.0, [2.0] * 3),
+                                  nodeType=exu.NodeType.RotationEulerParameters)
+    centre = bearing_center(params)
+    inertia = eu.InertiaSphere(params["camera_mass"], 0.05)
+    journal = mbs.CreateRigidBody(referencePosition=list(centre), initialVelocity=list(velocity),
+                                  initialAngularVelocity=[0.0, 0.0, spin], inertia=inertia,
+                                  nodeType=exu.NodeType.RotationEulerParameters)
+    bodies = SimpleNamespace(bus=housing, bus_node=mbs.GetObject(housing)["nodeNumber"], bus_origin=np.zeros(3),
+                             camera=journal)
+    attachment = clearance.attach(mbs, bodies, {**params, "camera_centroid": tuple(centre)})
+    hooks = StepHooks()
+    hooks.add(attachment)
+    hooks.install(mbs)
+    node = mbs.GetObject(journal)["nodeNumber"]
+    sensors = [mbs.AddSensor(items.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
+                                              outputVariableType=variable))
+               for variable in (exu.OutputVariableType.Velocity, exu.OutputVariableType.AngularVelocity)]
+    mbs.Assemble()
+    summary = _simulate(mbs, attachment, params, duration)
+    v, w = (mbs.GetSensorStoredData(s)[:, 1:4] for s in sensors)
+    energy = 0.5 * inertia.Mass() * np.sum(v**2, axis=1) + 0.5 * np.einsum("ti,ij,tj->t", w, inertia.Inertia(), w)
+    return energy, summary, mbs.GetSensorStoredData(attachment.sensors["journal_radial_lower_offset"])
+
+
+def test_friction_work_equals_the_energy_lost_in_an_impact():
+    """An elastic impact (e = 1: the normal force stores and returns its energy) of a journal
+    spinning at 20 rad/s: it slides through the whole contact (slip R_J ω = 0.5 m/s), and the
+    kinetic energy it loses is the friction work the bearing counts, to 1e-3."""
+    params = resolve({"restitution": 1.0, "friction_coefficient": 0.1, "contact_steps_per_impact": 40,
+                      "output_period": 1e-5})
+    energy, summary, _ = _spinning_journal(params, (0.1, 0.0, 0.0), 20.0, 0.002)
+    assert summary["contact_events"]["radial_lower"] == summary["contact_events"]["radial_upper"] == 1
+    lost = energy[0] - energy[-1]
+    assert lost > 0.01 * energy[0]
+    assert summary["friction_work_j"] == pytest.approx(lost, rel=1e-3)
+
+
+def _contact_angles(offset, clearance_radial):
+    """Polar angles [deg, unwrapped] of the journal centre where each contact began."""
+    r = np.hypot(offset[:, 1], offset[:, 2])
+    touching = r > clearance_radial
+    onsets = np.flatnonzero(touching[1:] & ~touching[:-1]) + 1
+    return np.degrees(np.unwrap(np.arctan2(offset[onsets, 2], offset[onsets, 1])))
+
+
+@pytest.mark.parametrize("friction", [0.1, 0.0])
+def test_a_spinning_journal_whirls_backward_in_contact(friction):
+    """A journal spinning at 20 rad/s (+z) thrown at the bearing wall: at each contact its
+    surface slides forward over the bearing, so friction kicks its centre backward, and the
+    contacts march round the bearing against the spin: the friction-driven backward whirl of
+    a rotor rubbing its stator (H. F. Black, J. Mech. Eng. Sci. 10, 1968; D. Childs,
+    Turbomachinery Rotordynamics, 1993), which ends in continuous backward rolling (dry whip, the
+    next few ms, not simulated here). Without friction it bounces back and forth through the centre."""
+    params = resolve({"friction_coefficient": friction, "restitution": 0.5, "output_period": 1e-5})
+    _, summary, offset = _spinning_journal(params, (0.05, 0.0, 0.0), 20.0, 0.025)
+    angles = _contact_angles(offset, params["clearance_radial"])
+    assert len(angles) >= 3
+    if friction:
+        assert len(angles) >= 5 and np.all(np.diff(angles) < 0.0) and angles[-1] - angles[0] < -360.0
+        assert summary["friction_work_j"] > 0.0
+    else:
+        steps = np.diff(angles)
+        assert np.max(np.abs(np.abs(steps) - 180.0)) < 1e-3       # across the centre, along one line
+
+
+def test_whirl_watch_by_hand():
+    """Backward (against the spin), faster than the ratio times the spin, in contact, with the
+    journal spinning, for the duration: only then."""
+    watch = clearance.WhirlWatch(ratio=10.0, min_spin=1.0, duration=0.01)
+    u, backward, forward = (1e-4, 0.0, 0.0), (0.0, -0.2, 0.0), (0.0, 0.2, 0.0)   # orbit rate -2000 / +2000 rad/s
+    assert not watch.update(0.0, u, forward, 20.0, True)
+    assert not watch.update(0.001, u, backward, 20.0, False)          # not touching
+    assert not watch.update(0.002, u, backward, 0.5, True)            # spin too slow
+    assert not watch.update(0.003, u, (0.0, -0.01, 0.0), 20.0, True)  # 100 rad/s: under 10 x 20
+    assert not any(watch.update(0.004 + k * 1e-3, u, backward, 20.0, True) for k in range(10))
+    assert watch.update(0.014, u, backward, 20.0, True) and "from t = 0.004 s" in watch.found
+
+
+def test_a_journal_in_dry_whip_ends_the_run_as_a_result():
+    """The spinning journal of the whirl test goes on to roll backward round the bearing (dry
+    whip, about 29 ms after it was thrown): the watch ends the run 5 ms into it, with the reason."""
+    params = resolve({"friction_coefficient": 0.1, "restitution": 0.5, "clearance_whip_duration": 0.005})
+    system = exu.SystemContainer()
+    mbs = system.AddSystem()
+    housing = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, 0.0], inertia=eu.InertiaCuboid(1e9 / 8.0, [2.0] * 3),
+                                  nodeType=exu.NodeType.RotationEulerParameters)
+    centre = bearing_center(params)
+    journal = mbs.CreateRigidBody(referencePosition=list(centre), initialVelocity=[0.05, 0.0, 0.0],
+                                  initialAngularVelocity=[0.0, 0.0, 20.0], inertia=eu.InertiaSphere(30.0, 0.05),
+                                  nodeType=exu.NodeType.RotationEulerParameters)
+    bodies = SimpleNamespace(bus=housing, bus_node=mbs.GetObject(housing)["nodeNumber"], bus_origin=np.zeros(3),
+                             camera=journal)
+    attachment = clearance.attach(mbs, bodies, {**params, "camera_centroid": tuple(centre)})
+    hooks = StepHooks()
+    hooks.add(attachment)
+    hooks.install(mbs)
+    mbs.Assemble()
+    solver = exu.MainSolverImplicitSecondOrder()
+    solver.SolveSystem(mbs, solver_settings({**params, **attachment.solver}, 0.1))
+    assert attachment.ended() is not None and "dry whip" in attachment.ended()
+    assert 0.025 < solver.it.currentTime < 0.05

@@ -103,6 +103,51 @@ def test_clearance_symbolic_law_equals_the_python_law_across_onset_and_separatio
     assert touching > 20 and clamped > 2 and free > 20    # the grid crosses onset and separation
 
 
+def _set_spinning_journal(mbs, offset, tilt, velocity, omega):
+    """Journal displaced by `offset`, tilted by `tilt` about x, moving at `velocity` and turning
+    at `omega` (global; housing at rest)."""
+    half = 0.5 * tilt
+    p = np.array([math.cos(half), math.sin(half), 0.0, 0.0])
+    q, q_t = np.zeros(14), np.zeros(14)
+    q[7:10], q[10:14] = offset, p - [1.0, 0.0, 0.0, 0.0]
+    q_t[7:10], q_t[10:14] = velocity, eu.AngularVelocity2EulerParameters_t(list(omega), list(p))
+    mbs.systemData.SetODE2Coordinates(q)
+    mbs.systemData.SetODE2Coordinates_t(q_t)
+
+
+def test_clearance_friction_symbolic_law_equals_the_python_law():
+    """With friction the connectors also give a torque, from the journal's relative angular
+    velocity: both forms agree, force and torque, on states that touch or not, spin either way
+    or slowly (inside the regularisation band), slide axially and tilt."""
+    system, mbs, bodies, params = _housing_and_journal(resolve({"friction_coefficient": 0.3}))
+    bearing = ClearanceBearing(params)
+    bearing.memory.approach = [0.26, 1e-6, 0.05, 0.26]
+    impact_velocities = tuple(esym.Real(f"impact_velocity_{name}", v)
+                              for name, v in zip(CONTACTS, bearing.memory.approach, strict=True))
+    loads = (functools.partial(bearing.radial_load, 0), functools.partial(bearing.radial_load, 1), bearing.axial_load)
+    normals = (functools.partial(bearing.radial_force, 0), functools.partial(bearing.radial_force, 1),
+               bearing.axial_force)
+    expressions = bearing.load_expressions(esym, impact_velocities)
+    lower, upper = radial_bearing_positions(params)
+    pairs = [(clearance.FrictionalConnector(mbs, bodies, {**params, "force_law": "python"}, position, load, normal),
+              clearance.FrictionalConnector(mbs, bodies, {**params, "force_law": "symbolic"}, position, load, normal,
+                                            expression))
+             for position, load, normal, expression in zip((lower, upper, bearing_center(params)), loads, normals,
+                                                           expressions, strict=True)]
+    mbs.Assemble()
+    torque = exu.OutputVariableType.TorqueLocal
+    rubbing = 0
+    for (offset, tilt, velocity, _), spin in itertools.product(_clearance_grid(params), (-6.0, 2e-3, 0.3, 60.0)):
+        _set_spinning_journal(mbs, offset, tilt, velocity, [0.5, -0.2, spin])
+        for reference, compiled in pairs:
+            np.testing.assert_allclose(mbs.GetObjectOutput(compiled.index, FORCE),
+                                       mbs.GetObjectOutput(reference.index, FORCE), rtol=1e-10, atol=1e-6)
+            np.testing.assert_allclose(mbs.GetObjectOutput(compiled.index, torque),
+                                       mbs.GetObjectOutput(reference.index, torque), rtol=1e-10, atol=1e-8)
+            rubbing += np.linalg.norm(mbs.GetObjectOutput(reference.index, torque)) > 0.0
+    assert rubbing > 50
+
+
 def test_magnetic_laws_give_the_same_forces():
     """python, symbolic and builtin connectors of each bearing, on offsets and velocities up
     to the air gap in every direction."""

@@ -84,3 +84,34 @@ def test_two_hook_users_both_act_and_a_rejected_step_is_redone_for_both():
     redone_by_clearance = {s for s in starts if starts.count(s) > 1} - {start}
     assert redone_by_clearance, "the clearance bearing's step control redid no step"
 
+
+
+class Ender:
+    """A drive whose pre-step hook stops the run at `at` on purpose, saying why (ended)."""
+
+    def __init__(self, at: float):
+        self.at, self.reason = at, None
+
+    def pre_step(self, mbs, t):
+        if mbs.systemData.GetTime(exu.ConfigurationType.StartOfStep) >= self.at:
+            self.reason = "the probe ended it"
+            return False
+        return True
+
+    def drive(self, mbs, bodies, params):
+        return Attachment(pre_step=(self.pre_step,), ended=lambda: self.reason)
+
+
+def test_a_run_a_hook_ends_on_purpose_is_a_result_up_to_there():
+    """Not a SimulationError: metrics of the data so far, the end time and reason among them,
+    and a warning that says it."""
+    from runs.core.simulate import run
+
+    ender = Ender(at=0.03)
+    case = dataclasses.replace(CASES["free"], drive=ender.drive)
+    with pytest.warns(UserWarning, match="the probe ended it"):
+        result = run(case, "ideal", resolve({"free_duration": 0.1, "panel_model": "rigid"}))
+    assert result.metrics["ended_at_s"] == pytest.approx(0.03, abs=2e-3)
+    assert result.metrics["ended_because"] == "the probe ended it"
+    assert result.simulated_time_s == result.metrics["ended_at_s"]
+    assert result.sensor_data["bus_angular_velocity"][-1, 0] <= 0.03 + 1e-9

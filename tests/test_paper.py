@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from runs.api import reproduce_paper
+from runs.core.cases import CASES
 
 T, THETA = 0.4, math.radians(20.0)
 # Every case, a few hundred steps long: the polynomial maneuver's coefficients rescaled to end
@@ -15,7 +16,10 @@ T, THETA = 0.4, math.radians(20.0)
 SHORT = {"free_duration": 0.3, "flywheel_duration": 0.3, "sin_t1": 0.1, "sin_t2": 0.1, "sin_t3": 0.1,
          "settle_duration": 0.1, "quintic_duration": T, "quintic_a3": 10 * THETA / T**3,
          "quintic_a4": -15 * THETA / T**4, "quintic_a5": 6 * THETA / T**5, "panel_model": "rigid",
-         "pointing_window": 0.05}      # fits the shortened maneuvers' 0.1 s analysis windows
+         "pointing_window": 0.05,      # fits the shortened maneuvers' 0.1 s analysis windows
+         # the scan cases as short, the spin-up done by 0.18 s (J_a Ω / T = 0.126 s)
+         "scan_duration": 0.3, "scan_spinup_duration": 0.3, "scan_transient_duration": 0.05,
+         "scan_motor_torque_limit": 500.0}
 WALL = ("wall_time_s", "real_time_factor")
 
 
@@ -42,7 +46,7 @@ def test_every_run_is_written_alike(jobs):
 
     serial, parallel = jobs
     summaries, others = (sorted(p.relative_to(job) for p in job.glob("*/*/summary.json")) for job in jobs)
-    assert len(summaries) == 15 and summaries == others
+    assert len(summaries) == sum(case.in_paper for case in CASES.values()) * 3 and summaries == others
     for summary in summaries:
         assert _summary(serial / summary) == _summary(parallel / summary), summary
         folder = summary.parent

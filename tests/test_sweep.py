@@ -157,7 +157,7 @@ def test_studies_span_what_they_study():
     brackets the stability limit k_s/k_i (Table 2), so the study shows both sides of it, and
     exactly the points at or below it are unstable; under the paper's sign every point is stable."""
     params = resolve()
-    clearance, paper, physical = (studies.sweep_of(s, params) for s in studies.STUDIES)
+    clearance, paper, physical = (studies.sweep_of(s, params) for s in studies.STUDIES if s not in studies.SCAN_STUDIES)
     assert clearance.case == paper.case == physical.case == "sinusoidal"
     assert (clearance.connection, paper.connection, physical.connection) == ("clearance", "magnetic", "magnetic")
     (gaps,) = clearance.axes
@@ -177,3 +177,18 @@ def test_studies_span_what_they_study():
         assert unstable == expected
     kp = physical.axes[0].values
     assert min(kp) < limit < max(kp)
+
+
+def test_scan_studies_span_what_they_study():
+    """Scan rate 0.5 to 4 rev/s around the default 1 rev/s for every connection; each kind of
+    unbalance and the friction off and at their defaults; all on the scan case, shortened."""
+    params = resolve()
+    grids = {s.name: studies.sweep_of(s, params) for s in studies.SCAN_STUDIES}
+    for connection in ("ideal", "clearance", "magnetic"):
+        rates = np.asarray(grids[f"scan_rate_{connection}"].axes[0].values) / (2 * np.pi)
+        assert rates == pytest.approx([0.5, 1.0, 2.0, 4.0]) and grids[f"scan_rate_{connection}"].case == "scan"
+    unbalance = grids["scan_unbalance_clearance"]
+    assert [a.values for a in unbalance.axes] == [(0.0, params["camera_static_unbalance"]),
+                                                   (0.0, params["camera_dynamic_unbalance"])]
+    assert grids["scan_friction_clearance"].axes[0].values == (0.0, params["friction_coefficient"])
+    assert all(g.params["scan_duration"] < params["scan_duration"] for g in grids.values())

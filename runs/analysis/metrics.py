@@ -1,6 +1,8 @@
 """Summary metrics of a run from its stored sensor data (pure numpy, no Exudyn calls)."""
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from models import momentum, panel as panel_module
@@ -8,8 +10,10 @@ from models.geometry import axis_tilt_deg
 from models.maneuvers import profile
 from models.paper_results import COLLISION_WINDOW_S
 from models.satellite import Bodies, system_mass_centre
+from runs.analysis.harmonics import planar_harmonics
 from runs.analysis.pointing import ARCSEC_PER_DEG, pointing_metrics, sample_interval
 from runs.analysis.spectra import jitter_metrics, jitter_spectrum
+from runs.core.cases import bus_drive, commanded_maneuver
 
 
 def _series(data, name, columns=3):
@@ -48,12 +52,12 @@ def dominant_frequency_hz(times, signals) -> float:
     return float(frequencies[1 + np.argmax(power[1:])])
 
 
-def commanded_rotations(times, case, params) -> np.ndarray:
-    """The attitude the bus is commanded to hold (nt, 3, 3): the maneuver's θ(t) about its axis,
-    else the initial attitude."""
+def commanded_rotations(times, maneuver, params) -> np.ndarray:
+    """The attitude the bus is commanded to hold (nt, 3, 3): the θ(t) of `maneuver` (a name)
+    about its axis, else (None) the initial attitude."""
     rotations = np.tile(np.eye(3), (len(times), 1, 1))
-    if case.maneuver is not None:
-        theta = profile(case.maneuver, params, vectorized=True)(times)[0]
+    if maneuver is not None:
+        theta = profile(maneuver, params, vectorized=True)(times)[0]
         i, j = {"x": (1, 2), "y": (2, 0)}[params["maneuver_axis"]]
         rotations[:, i, i] = rotations[:, j, j] = np.cos(theta)
         rotations[:, j, i], rotations[:, i, j] = np.sin(theta), -np.sin(theta)
@@ -136,25 +140,90 @@ def contact_episodes(force, until: float) -> int:
     return int(touching[0]) + int(((~touching[:-1]) & touching[1:]).sum()) if len(touching) else 0
 
 
+def rotation_vectors_deg(rotations) -> np.ndarray:
+    """Rotation vectors (nt, 3) [deg] of rotation matrices (nt, 3, 3), angles below 180 deg."""
+    skew = np.stack([rotations[:, 2, 1] - rotations[:, 1, 2], rotations[:, 0, 2] - rotations[:, 2, 0],
+                     rotations[:, 1, 0] - rotations[:, 0, 1]], axis=1)
+    sine = 0.5 * np.linalg.norm(skew, axis=1)
+    angle = np.arctan2(sine, 0.5 * (np.trace(rotations, axis1=1, axis2=2) - 1.0))
+    scale = np.where(sine > 1e-12, angle / np.where(sine > 1e-12, sine, 1.0), 1.0)
+    return np.degrees(0.5 * skew * scale[:, None])
+
+
+def bus_attitude_metrics(data, maneuver, params, quiet_from: float) -> dict:
+    """The bus's attitude error from its command (a rotation vector, deg): its largest
+    magnitude, and after `quiet_from` its jitter, the rms and the largest peak-to-peak (over
+    the three axes) of the error about its mean there."""
+    times = data["bus_rotation_matrix"][:, 0]
+    actual = _series(data, "bus_rotation_matrix", 9).reshape(-1, 3, 3)
+    error = rotation_vectors_deg(np.einsum("tji,tjk->tik", commanded_rotations(times, maneuver, params), actual))
+    quiet = error[times >= quiet_from]
+    metrics = {"bus_attitude_error_max_deg": float(np.max(np.linalg.norm(error, axis=1))),
+               "bus_jitter_rms_deg": None, "bus_jitter_peak_to_peak_deg": None}
+    if len(quiet) > 1:
+        metrics["bus_jitter_rms_deg"] = float(np.sqrt(np.mean(np.sum((quiet - quiet.mean(axis=0)) ** 2, axis=1))))
+        metrics["bus_jitter_peak_to_peak_deg"] = float(np.max(np.ptp(quiet, axis=0)))
+    return metrics
+
+
+def scan_metrics(data, params, quiet_from: float) -> dict:
+    """The scan in the window after `quiet_from`: the spin rate reached and its rms error, when
+    it first came within 1 % of scan_rate, the largest motor torque, the bearing load on the
+    bus at 1x and 2x the spin frequency (runs.analysis.harmonics, semi-major amplitude, with
+    the forward share of 1x) against the unbalance's U_s Ω² and U_d Ω²."""
+    spin = data["camera_spin_rate"]
+    target = params["scan_rate"]
+    quiet = spin[:, 0] >= quiet_from
+    reached = np.flatnonzero(np.abs(spin[:, 1] - target) <= 0.01 * abs(target)) if target else np.array([0])
+    rate = float(np.mean(spin[quiet, 1])) if np.any(quiet) else float(spin[-1, 1])
+    metrics = {
+        "scan_rate_reached_rad_s": rate,
+        "scan_rate_reached_fraction": rate / target if target else None,
+        "scan_rate_error_rms_rad_s": float(np.sqrt(np.mean((spin[quiet, 1] - target) ** 2))) if np.any(quiet) else None,
+        "scan_within_1_percent_from_s": float(spin[reached[0], 0]) if len(reached) else None,
+        "unbalance_force_n": params["camera_static_unbalance"] * rate ** 2,
+        "unbalance_moment_nm": params["camera_dynamic_unbalance"] * rate ** 2,
+    }
+    if "scan_motor_torque" in data:
+        metrics["scan_motor_torque_max_nm"] = float(np.max(np.abs(data["scan_motor_torque"][:, 1])))
+    for name, unit in (("bearing_force", "n"), ("bearing_moment", "nm")):
+        if name in data and np.count_nonzero(quiet) > 8 and rate:
+            first, second = planar_harmonics(data[name][quiet, 0], data[name][quiet, 1:3], rate)
+            metrics[f"{name}_1x_{unit}"] = first.amplitude
+            metrics[f"{name}_2x_{unit}"] = second.amplitude
+            metrics[f"{name}_1x_forward_share"] = first.forward / first.amplitude if first.amplitude else None
+    if target and abs(rate) < 0.99 * abs(target):
+        warnings.warn(f"the scan reached {rate:.4g} rad/s, {100 * rate / target:.1f} % of scan_rate = {target:g} "
+                      f"rad/s (scan_motor_torque_limit = {params['scan_motor_torque_limit']:g} N m)", stacklevel=2)
+    return metrics
+
+
 def summary_metrics(data, bodies: Bodies, params, case) -> dict:
     """Attitude-error metrics and the pointing indices (pointing_summary) always; the camera's
     absolute pointing error against the commanded attitude where there is one (not in the
     spinning cases); momentum drift where no external load or drive acts; sampled contact
-    episodes where there is a contact_force sensor."""
-    metrics = attitude_error_metrics(data["camera_attitude_error"], case.quiet_from(params))
-    metrics.update(pointing_summary(data["camera_attitude_error"], case.quiet_from(params), params))
+    episodes where there is a contact_force sensor; the bus's attitude error where it is not
+    prescribed; the scan's metrics in the scan cases."""
+    quiet_from = case.quiet_from(params)
+    mode, maneuver = bus_drive(case, params), commanded_maneuver(case, params)
+    metrics = attitude_error_metrics(data["camera_attitude_error"], quiet_from)
+    metrics.update(pointing_summary(data["camera_attitude_error"], quiet_from, params))
     if "contact_force" in data:      # the clearance bearing: the paper counts collisions in its curve
         metrics[f"contact_episodes_first_{COLLISION_WINDOW_S:g}s"] = contact_episodes(data["contact_force"],
                                                                                       COLLISION_WINDOW_S)
     if not case.spinning:
         times = data["camera_rotation_matrix"][:, 0]
         camera = _series(data, "camera_rotation_matrix", 9).reshape(-1, 3, 3)
-        relative = np.einsum("tji,tjk->tik", commanded_rotations(times, case, params), camera)
+        relative = np.einsum("tji,tjk->tik", commanded_rotations(times, maneuver, params), camera)
         metrics["camera_pointing_error_max_deg"] = float(np.max(axis_tilt_deg(relative[:, :, 2])[:, 2]))
-    if case.drive is None:
+        if mode != "prescribed":
+            metrics.update(bus_attitude_metrics(data, maneuver, params, quiet_from))
+    if case.drive is None and mode == "free":
         linear_drift, angular_drift = momentum.momentum_drift(momentum_parts(data, bodies),
                                                               system_mass_centre(params))
         metrics.update(angular_momentum_drift=angular_drift, linear_momentum_drift=linear_drift)
+    if case.scan is not None:
+        metrics.update(scan_metrics(data, params, quiet_from))
     metrics["bus_angular_velocity_final_rad_s"] = [float(v) for v in data["bus_angular_velocity"][-1, 1:4]]
     metrics["panel_first_frequency_hz"] = (bodies.panel_model.first_frequency_hz
                                            if bodies.panel_model is not None else None)

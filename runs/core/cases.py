@@ -1,15 +1,16 @@
-"""The paper's cases, and the cases beyond it: each is data (duration, initial state, analysis
-window, what is compared with the paper) plus an optional drive that adds loads or prescribed
-motion to the satellite."""
+"""The cases: each is data (duration, initial state, analysis window, what is compared with the
+paper, how the bus may move) plus an optional drive that adds loads to the satellite. The paper's
+cases (Sec. 4) use the paper's model: the Table 1 camera, centred on its axis and not turning;
+the scan cases (docs/scan.md) turn it with its unbalance; amb_failure drops the magnetic
+bearing's rotor (docs/magnetic-bearing.md)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import partial
 from typing import Callable, Mapping
 
 from models import drives
 from models.maneuvers import maneuver_duration
-
+from models.scan import sampled_loop_problems, unbalance_problems
 
 @dataclass(frozen=True)
 class Case:
@@ -20,9 +21,13 @@ class Case:
     quiet_from: Callable                    # params -> start of the jitter / spectrum window [s]
     spinning: bool = False                  # start with the free case's spin (docs/interpretations.md, 8)
     co_moving: bool = False                 # camera starts co-moving whatever camera_initial_state
-    drive: Callable | None = None           # drive(mbs, bodies, params): loads, prescribed motion;
+    drive: Callable | None = None           # drive(mbs, bodies, params): loads on the satellite;
                                             # returns what the model keeps (models/drives.py)
     maneuver: str | None = None             # name of the commanded attitude profile, if any
+    drives: tuple = ("free",)               # how the bus may move (parameter drive); the first
+                                            # is the case's own (drive = case)
+    scan: str | None = None                 # the camera scans: 'spinup' from rest, 'steady' at
+                                            # scan_rate from the start; None: it does not turn
     in_paper: bool = True                   # one of the paper's cases (python -m runs paper)
     connections: tuple | None = None        # the connections it runs with (None: every one)
     auto: Mapping = field(default_factory=dict)   # what parameters set to 'auto' mean here
@@ -40,6 +45,48 @@ def settled(case: Case, params) -> dict:
     return {name: meaning[name] if value == "auto" and name in meaning else value for name, value in params.items()}
 
 
+def bus_drive(case: Case, params) -> str:
+    """How the bus moves in `case` with `params`: prescribed, controlled or free."""
+    return case.drives[0] if params["drive"] == "case" else params["drive"]
+
+
+def commanded_maneuver(case: Case, params) -> str | None:
+    """The maneuver the bus is commanded to fly (None: hold the initial attitude); a free bus
+    has no command."""
+    return case.maneuver if bus_drive(case, params) != "free" else None
+
+
+def case_problems(case: Case, params) -> list[str]:
+    """Why `case` cannot run with `params`, one line per cause (empty if it can)."""
+    mode = bus_drive(case, params)
+    problems = []
+    if mode not in case.drives:
+        problems.append(f"drive = {mode}: the {case.name} case's bus can only be {' or '.join(case.drives)} "
+                        f"(it has no commanded attitude to prescribe or control); choose drive = case")
+    if case.scan is not None or mode == "controlled":
+        problems += sampled_loop_problems(params)
+    if case.scan is not None:
+        problems += unbalance_problems(params)
+    return problems
+
+
+# settings the scan cases take from their own parameters (docs/scan.md, speed)
+SCAN_SETTINGS = {"newton_contractivity": "scan_newton_contractivity"}
+
+
+def run_parameters(case: Case, params) -> dict:
+    """The parameters a run of `case` uses: `params`, with the scan cases' own solver settings
+    (SCAN_SETTINGS) in place of the general ones."""
+    if case.scan is None:
+        return params
+    return {**params, **{name: params[own] for name, own in SCAN_SETTINGS.items()}}
+
+
+def spinup_time(params) -> float:
+    """Time the scan motor needs at its torque limit to bring the camera to scan_rate [s]."""
+    return params["camera_inertia"][2] * abs(params["scan_rate"]) / params["scan_motor_torque_limit"]
+
+
 def _parameter(name):
     return lambda params: params[name]
 
@@ -48,12 +95,16 @@ def _maneuver_end(name):
     return lambda params: maneuver_duration(name, params)
 
 
-def _maneuver_case(name, description, reference):
+def _maneuver_case(name, description, reference, maneuver=None, drives_=("prescribed", "controlled", "free"),
+                   scan=None, auto=PAPER_AUTO):
+    maneuver = maneuver or name
     return Case(name=name, description=description, paper_reference=reference,
-                duration=lambda params: maneuver_duration(name, params) + params["settle_duration"],
-                quiet_from=_maneuver_end(name), drive=partial(drives.prescribe_maneuver, name=name),
-                maneuver=name, auto=PAPER_AUTO)
+                duration=lambda params: maneuver_duration(maneuver, params) + params["settle_duration"],
+                quiet_from=_maneuver_end(maneuver), maneuver=maneuver, drives=drives_, scan=scan, auto=auto)
 
+
+_HOLD = ("controlled", "prescribed", "free")
+_AT_REST = ("free", "controlled", "prescribed")
 
 CASES = {case.name: case for case in (
     Case(name="free", description="free-floating satellite, bus spinning at (0.1, 0.1, 0.1) rad/s, "
@@ -65,11 +116,26 @@ CASES = {case.name: case for case in (
                    "Sec. 4.3.2, Figs. 9-10"),
     Case(name="flywheel", description="flywheel imbalance torque (Eq. 14) on the satellite at rest",
          paper_reference="Sec. 4.4, Fig. 11", duration=_parameter("flywheel_duration"),
-         quiet_from=lambda params: 1.0, drive=drives.add_flywheel_torque, auto=PAPER_AUTO),
+         quiet_from=lambda params: 1.0, drive=drives.add_flywheel_torque, drives=_AT_REST, auto=PAPER_AUTO),
     Case(name="flywheel_spin", description="flywheel imbalance torque with the free case's initial "
          "spin, camera co-moving (docs/interpretations.md, 9)", paper_reference="Sec. 4.4, Fig. 11; "
          "docs/interpretations.md, 9", duration=_parameter("flywheel_duration"), quiet_from=lambda params: 1.0,
          spinning=True, co_moving=True, drive=drives.add_flywheel_torque, auto=PAPER_AUTO),
+    _maneuver_case("sinusoidal_controlled", "the sinusoidal maneuver flown by the attitude controller "
+                   "(free-floating bus), then settling", "Sec. 4.3.1, bus controlled (docs/scan.md)",
+                   "sinusoidal", _HOLD, auto=PAPER_AUTO),
+    _maneuver_case("polynomial_controlled", "the quintic maneuver flown by the attitude controller, then "
+                   "settling", "Sec. 4.3.2, bus controlled (docs/scan.md)", "polynomial", _HOLD, auto=PAPER_AUTO),
+    Case(name="scan_spinup", description="bus at rest holding attitude, the camera spun up from rest to "
+         "scan_rate by the scan motor", paper_reference="docs/scan.md", duration=_parameter("scan_spinup_duration"),
+         quiet_from=lambda params: spinup_time(params) + params["scan_transient_duration"], drives=_HOLD,
+         scan="spinup"),
+    Case(name="scan", description="steady scanning at scan_rate with the camera's unbalance, the bus "
+         "holding attitude", paper_reference="docs/scan.md", duration=_parameter("scan_duration"),
+         quiet_from=_parameter("scan_transient_duration"), drives=_HOLD, scan="steady"),
+    _maneuver_case("scan_maneuver", "the sinusoidal 20 deg maneuver while scanning, flown by the attitude "
+                   "controller, then settling", "Sec. 4.3.1 while scanning (docs/scan.md)", "sinusoidal",
+                   _HOLD, "steady", auto={}),
     # In free fall a powerless rotor at rest relative to a resting bus would not move: the spin
     # makes it drop, since the bearing no longer supplies its centripetal and Euler accelerations.
     Case(name="amb_failure", description="the magnetic bearing loses power (amb_failure_axes) at "

@@ -6,6 +6,7 @@ import math
 import signal
 import threading
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
@@ -15,11 +16,11 @@ import exudyn.itemInterface as items
 import numpy as np
 
 from joints import CONNECTIONS
-from joints.attachment import Attachment
-from models import satellite, sensors as satellite_sensors
+from joints.attachment import Attachment, combined
+from models import drives, satellite, sensors as satellite_sensors
 from models.hooks import StepHooks
 from runs.analysis.metrics import summary_metrics
-from runs.core.cases import Case, settled
+from runs.core.cases import Case, bus_drive, commanded_maneuver, run_parameters, settled
 from runs.core.errors import SimulationError
 from runs.core.phases import phase
 
@@ -106,6 +107,7 @@ def solver_settings(params, duration: float, solution_file=None) -> exu.Simulati
     integration.generalizedAlpha.spectralRadius = params["spectral_radius"]
     integration.newton.relativeTolerance = params["newton_relative_tolerance"]
     integration.newton.absoluteTolerance = params["newton_absolute_tolerance"]
+    integration.newton.modifiedNewtonContractivity = params["newton_contractivity"]
     integration.verboseMode = 0   # its progress lines come with one line per step-size change
     settings.solution.sensors.writePeriod = params["output_period"]
     # Sensor files (the plots and the report read them; the metrics use the data in memory):
@@ -134,25 +136,37 @@ class Model:
 
 
 def assemble(case: Case, connection: str, params, sensor_dir=None, step_hooks: bool = True) -> Model:
-    """The satellite with `connection`, the case's drive and the sensors, assembled; the step
-    hooks of the connection and then of the drive composed in Exudyn's slots (models.hooks).
+    """The satellite with `connection`, the case's drives and the sensors, assembled; the step
+    hooks of the connection and then of the drives composed in Exudyn's slots (models.hooks).
+    Drives: the case's own load (flywheel), the bus drive (parameter drive: a prescribed
+    attitude history, or the attitude controller), and the scan motor of the scan cases.
     `step_hooks` False leaves the slots empty: no Python runs per step, and the model lacks what
     the hooks do (the held reaction moment, the excursion and contact checks, the contact
-    step control): only `python -m runs bench` uses it, for its speed floor. Parameters set to
-    'auto' take the case's meaning (runs.core.cases.settled)."""
-    params = settled(case, params)
+    step control, the controllers): only `python -m runs bench` uses it, for its speed floor.
+    Parameters set to 'auto' take the case's meaning (runs.core.cases.settled), and the scan
+    cases their own solver settings (runs.core.cases.run_parameters)."""
+    params = run_parameters(case, settled(case, params))
     system = exu.SystemContainer()
     mbs = system.AddSystem()
+    scan_rate = params["scan_rate"] if case.scan is not None else None
     bodies, attachment = satellite.build(mbs, params, CONNECTIONS[connection], sensor_dir,
-                                         case.spinning, case.co_moving)
-    drive = case.drive(mbs, bodies, params) if case.drive is not None else None
+                                         case.spinning, case.co_moving, scanning=case.scan is not None,
+                                         camera_spin=scan_rate if case.scan == "steady" else 0.0)
+    mode, maneuver = bus_drive(case, params), commanded_maneuver(case, params)
+    parts = [case.drive(mbs, bodies, params) if case.drive is not None else None]
+    if mode == "prescribed":
+        parts.append(drives.prescribe_maneuver(mbs, bodies, params, maneuver))
+    if mode == "controlled" or scan_rate is not None:
+        parts.append(drives.scan_drive(mbs, bodies, params, scan_rate, maneuver, mode == "controlled", sensor_dir))
+    drive = combined(parts)
     hooks = StepHooks()
     for item in (attachment, drive):
         if item is not None:
             hooks.add(item)
     if step_hooks:
         hooks.install(mbs)
-    sensors = {**satellite_sensors.add_sensors(mbs, bodies, sensor_dir), **attachment.sensors}
+    sensors = {**satellite_sensors.add_sensors(mbs, bodies, sensor_dir, attachment.bearing_load),
+               **attachment.sensors, **(drive.sensors if drive is not None else {})}
     mbs.Assemble()
     return Model(system, mbs, bodies, sensors, attachment, drive, hooks)
 
@@ -184,7 +198,8 @@ def run(case: Case, connection: str, params, sensor_dir=None, progress=False,
     mbs = model.mbs
 
     duration = case.duration(params)
-    solver_params = {**params, **model.connection.solver}
+    solver_params = {**run_parameters(case, params), **model.connection.solver,
+                     **(model.drive.solver if model.drive is not None else {})}
     settings = solver_settings(solver_params, duration, solution_file)
     if progress:
         _add_progress_report(model.mbs, f"{case.name}/{connection}", duration)
@@ -204,14 +219,16 @@ def run(case: Case, connection: str, params, sensor_dir=None, progress=False,
             raise stopped(_likely_cause(solver, solver_params, error)) from None
     if interrupted or solver.output.simulationStoppedByUser:   # Exudyn's own handler returns success
         raise KeyboardInterrupt
-    if not completed:
+    # a hook stopped the run on purpose: a result up to there
+    ended = model.connection.ended() or (model.drive.ended() if model.drive is not None else None)
+    if not completed and not ended:
         raise stopped(_likely_cause(solver, solver_params))
     wall = time.perf_counter() - start
 
-    problem = model.connection.problem()
+    problem = model.connection.problem() or (model.drive.problem() if model.drive is not None else None)
     if problem:
         raise SimulationError(case.name, connection, problem)
-    if solver.it.currentTime < duration * (1.0 - 1e-9):
+    if solver.it.currentTime < duration * (1.0 - 1e-9) and not ended:
         raise stopped("the solver ended early without an error")
     with phase("write"):
         data = {name: mbs.GetSensorStoredData(index) for name, index in model.sensors.items()}
@@ -224,7 +241,12 @@ def run(case: Case, connection: str, params, sensor_dir=None, progress=False,
             name, t = nonfinite
             raise SimulationError(case.name, connection, f"sensor {name} is NaN or infinite from t = {t:.6g} s "
                                   f"of {duration:g} s; likely cause: {_NONFINITE}")
-        metrics = {**summary_metrics(data, model.bodies, params, case), **model.connection.summarize(data)}
+        metrics = {**summary_metrics(data, model.bodies, params, case), **model.connection.summarize(data),
+                   **(model.drive.summarize(data) if model.drive is not None else {})}
+    if ended:
+        warnings.warn(f"{case.name}/{connection}: the run ended at t = {solver.it.currentTime:.6g} s of "
+                      f"{duration:g} s: {ended}", stacklevel=2)
+        metrics.update(ended_at_s=float(solver.it.currentTime), ended_because=ended)
     solver_info = {
         "type": "generalized-alpha (implicit)",
         "step_size_s": duration / settings.timeIntegration.numberOfSteps,
@@ -232,8 +254,10 @@ def run(case: Case, connection: str, params, sensor_dir=None, progress=False,
         "spectral_radius": params["spectral_radius"],
         "newton_relative_tolerance": solver_params["newton_relative_tolerance"],
         "newton_absolute_tolerance": solver_params["newton_absolute_tolerance"],
+        "newton_contractivity": solver_params["newton_contractivity"],
         "steps": int(solver.it.currentStepIndex) - 1,   # the index is that of the next step
         "newton_iterations": int(solver.it.newtonStepsCount),
         "jacobian_evaluations": int(solver.it.newtonJacobiCount),
     }
-    return RunResult(data, metrics, solver_info, wall, duration, params)
+    simulated = float(solver.it.currentTime) if ended else duration
+    return RunResult(data, metrics, solver_info, wall, simulated, params)

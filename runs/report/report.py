@@ -10,7 +10,7 @@ from pathlib import Path
 from models.paper_results import COLLISION_WINDOW_S, PAPER_RESULTS, POLYNOMIAL_COLLISIONS_FIRST_20_S
 from models.parameters import PARAMETERS
 from runs.analysis.metrics import contact_episodes
-from runs.report import plots, pointing_report, studies
+from runs.report import plots, pointing_report, scan, studies
 from runs.core.cases import CASES
 from runs.core.outputs import load_sensor, move_into_place, run_folder
 
@@ -151,7 +151,7 @@ def _stills(summaries, out: Path, figures: Path) -> list[tuple[str, str]]:
 
     made = []
     for case in CASES:
-        if (case, "clearance") in summaries:
+        if (case, "clearance") in summaries and "docs/scan.md" not in CASES[case].paper_reference:
             name = f"still_{case}_clearance.png"
             render_still(run_folder(out, case, "clearance"), figures / name, size=(960, 540), scale=200.0)
             made.append((name, f"{case}, mechanical bearing, final state, camera motion relative to the bus x200."))
@@ -201,6 +201,7 @@ def build(out: Path, params, command: str) -> Path:
     lines += pointing_report.pointing_lines(summaries, ensembles, out, figures, params)
     lines += pointing_report.ensemble_lines(ensembles, out, figures)
     lines += studies.report_lines(out, figures)
+    lines += scan.report_lines(summaries, out, figures, params)
     lines += ["## Runs", "", "| case | connection | simulated [s] | wall [s] | steps | camera error max [deg] |",
               "|---|---|---|---|---|---|"]
     for (case, connection), summary in summaries.items():

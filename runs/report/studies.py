@@ -14,7 +14,7 @@ from models.geometry import clearance_tilt_limit
 from runs.analysis.metrics import ARCSEC_PER_DEG
 from runs.sweeps import table
 from runs.sweeps.engine import POINTING_REQUIREMENT_ARCSEC, SPEC, TABLE
-from runs.sweeps.studies import METRIC, STUDIES, folder
+from runs.sweeps.studies import METRIC, SCAN_STUDIES, STUDIES, folder
 
 
 def _deg(value) -> str:
@@ -115,7 +115,8 @@ _FIGURES = {"clearance": {f"{METRIC}_vs_clearance_radial.png": "with the geometr
 def report_lines(out: Path, figures: Path) -> list[str]:
     """The report's section on the studies found under `out`/studies (none: no section), with
     each study's own parameters (its sweep.json); copies their plots into `figures`."""
-    found = [s for s in STUDIES if (folder(out, s) / SPEC).exists()]
+    # the scan studies have their own section (runs/report/scan.py)
+    found = [s for s in STUDIES if s not in SCAN_STUDIES and (folder(out, s) / SPEC).exists()]
     if not found:
         return []
     rows = {s.name: [r for _, r in sorted(table.finished(folder(out, s) / TABLE).items())] for s in found}
@@ -133,7 +134,7 @@ def report_lines(out: Path, figures: Path) -> list[str]:
         lines += _magnetic_findings(rows["magnetic_gains_paper"], rows["magnetic_gains_physical"],
                                     params["magnetic_gains_paper"]) + [""]
     for study in found:
-        for plot_name, what in _FIGURES[study.name].items():
+        for plot_name, what in _FIGURES.get(study.name, {}).items():
             source = folder(out, study) / "plots" / plot_name
             if source.exists():
                 target = f"study_{study.name}_{plot_name}"

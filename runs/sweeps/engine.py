@@ -33,7 +33,7 @@ from joints import CONNECTIONS
 from models.parameters import ParameterError, resolve
 from runs.analysis.pointing import pointing_problems
 from runs.core import outputs
-from runs.core.cases import CASES
+from runs.core.cases import CASES, case_problems
 from runs.core.errors import SimulationError
 from runs.core.simulate import run
 from runs.sweeps import table
@@ -51,7 +51,7 @@ def evaluate(case: str, connection: str, overrides: Mapping) -> dict:
     worker = f"{socket.gethostname()}:{os.getpid()}"
     try:
         params = resolve(overrides)
-        problems = pointing_problems(CASES[case], params)
+        problems = case_problems(CASES[case], params) + pointing_problems(CASES[case], params)
         if problems:
             raise ParameterError("\n".join(problems))
     except ParameterError as error:

@@ -1,10 +1,11 @@
 """The report's studies: sweeps and ensembles.
 
-The parameter studies, all in the sinusoidal maneuver (Sec. 4.3.1, the case the bearing
-geometry was calibrated on): the camera attitude error versus the mechanical bearing's radial
-clearance, and versus the magnetic bearings' radial PD gains under both signs of k_s
-(docs/interpretations.md, 2: both signs must be run and reported). Each is a sweep
-(runs/sweeps/engine.py) in <out>/studies/<name>/.
+The parameter studies in the sinusoidal maneuver (Sec. 4.3.1, the case the bearing geometry was
+calibrated on): the camera attitude error versus the mechanical bearing's radial clearance, and
+versus the magnetic bearings' radial PD gains under both signs of k_s (docs/interpretations.md,
+2: both signs must be run and reported). The scan studies in the steady scan (docs/scan.md):
+camera error and bus jitter versus scan_rate for every connection, and what the unbalance and
+the friction add. Each is a sweep (runs/sweeps/engine.py) in <out>/studies/<name>/.
 
 The ensembles (runs/sweeps/ensemble.py, default perturbation) of every case and connection the
 paper's numbers are compared with: ENSEMBLE_SAMPLES samples where the result is chaotic (the
@@ -12,9 +13,10 @@ mechanical bearing in contact), DETERMINISM_SAMPLES where a few show that it is 
 <out>/studies/ensemble_<case>_<connection>/.
 
 `python -m runs studies` (runs.api.run_studies) runs them all and the report reads their tables
-(runs/report/studies.py, runs/report/pointing_report.py)."""
+(runs/report/studies.py, runs/report/scan.py, runs/report/pointing_report.py)."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Mapping
@@ -43,6 +45,8 @@ class Study:
     connection: str
     axes: Callable            # params -> the sweep's axes
     overrides: Mapping
+    case: str = CASE
+    metric: str = METRIC
 
 
 def _clearance_axes(params):
@@ -54,6 +58,34 @@ def _gain_axes(params):
             Axis("mag_kd_radial", tuple(f * params["mag_kd_radial"] for f in KD_FACTORS), log=True))
 
 
+# The scan studies: 8 s of steady scan each (the analysis window from 3 s: 2.5 to 20 periods).
+SCAN_STUDY_RUN = {"scan_duration": 8.0, "scan_transient_duration": 3.0}
+SCAN_RATES_HZ = (0.5, 1.0, 2.0, 4.0)
+
+
+def _scan_rate_axes(params):
+    return (Axis("scan_rate", tuple(2 * math.pi * f for f in SCAN_RATES_HZ), log=True),)
+
+
+def _unbalance_axes(params):
+    """No unbalance, each kind alone, both: the defaults (ISO 21940-11 G 2.5) or zero."""
+    return (Axis("camera_static_unbalance", (0.0, params["camera_static_unbalance"])),
+            Axis("camera_dynamic_unbalance", (0.0, params["camera_dynamic_unbalance"])))
+
+
+def _friction_axes(params):
+    return (Axis("friction_coefficient", (0.0, params["friction_coefficient"])),)
+
+
+SCAN_STUDIES = (
+    *(Study(f"scan_rate_{c}", f"scan, {c}: camera error and bus jitter versus scan rate", c, _scan_rate_axes,
+            SCAN_STUDY_RUN, "scan", "camera_attitude_error_rms_deg") for c in ("ideal", "clearance", "magnetic")),
+    *(Study(f"scan_unbalance_{c}", f"scan, {c}: what the static and the dynamic unbalance add", c, _unbalance_axes,
+            SCAN_STUDY_RUN, "scan", "camera_attitude_error_rms_deg") for c in ("clearance", "magnetic")),
+    Study("scan_friction_clearance", "scan, clearance: what the friction adds", "clearance", _friction_axes,
+          SCAN_STUDY_RUN, "scan", "camera_attitude_error_rms_deg"),
+)
+
 STUDIES = (
     Study("clearance", "mechanical bearing: camera error versus radial clearance", "clearance",
           _clearance_axes, {}),
@@ -61,6 +93,7 @@ STUDIES = (
           "magnetic", _gain_axes, {"mag_sign": "paper"}),
     Study("magnetic_gains_physical", "magnetic bearings: camera error versus radial K_P and K_D, physical "
           "sign", "magnetic", _gain_axes, {"mag_sign": "physical"}),
+    *SCAN_STUDIES,
 )
 
 
@@ -70,12 +103,14 @@ def folder(out: Path, study: Study) -> Path:
 
 def sweep_of(study: Study, params) -> Sweep:
     base = resolve({**params, **study.overrides})
-    return Sweep(CASE, study.connection, study.axes(base), base, METRIC)
+    return Sweep(study.case, study.connection, study.axes(base), base, study.metric)
 
 
 def references(study: Study, sweep: Sweep) -> dict:
     """The analytic limits drawn with a study's plots: the geometric tilt limit over the
     clearance; the physical sign's stability limit K_P = k_s/k_i over the gains."""
+    if study.case != CASE:
+        return {}
     if study.connection == "clearance":
         c = np.geomspace(min(sweep.axes[0].values), max(sweep.axes[0].values), 50)
         return {"clearance_radial": [("geometric tilt limit atan(2c/L)", c,

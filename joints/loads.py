@@ -1,0 +1,35 @@
+"""The load a bearing puts on the bus (housing), for the bearing_force and bearing_moment sensors:
+pure functions of numbers, bus axes, moments about the bearing centre."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def connector_load(pairs, arms) -> tuple[np.ndarray, np.ndarray]:
+    """(force, moment) on the housing of force-law connectors (joints.bearing): per connector
+    `pairs` hold (u, load) with u the rotor's offset from the housing point and load the
+    rotor's (fx, fy, fz[, mx, my, mz]), housing frame; `arms` the housing points relative to
+    the bearing centre. The housing carries -f at its point, the collinear reaction -u x f
+    (joints.bearing.ReactionMoment) and the reaction -m of a torque m on the rotor."""
+    force, moment = np.zeros(3), np.zeros(3)
+    for (u, load), arm in zip(pairs, arms, strict=True):
+        f = np.asarray(load[:3], dtype=float)
+        force -= f
+        moment -= np.cross(np.asarray(arm) + np.asarray(u), f)
+        if len(load) > 3:
+            moment -= np.asarray(load[3:6], dtype=float)
+    return force, moment
+
+
+def joint_load_from_motion(mass, centroid, inertia, acceleration, omega, alpha, node, centre, axis):
+    """(force, moment about `centre`) that a revolute joint about `axis` (unit, global) through
+    `centre` applies to a rigid body that no other load acts on except torques about `axis`
+    (the scan motor), from its motion: the body's node at `node`, centroid offset `centroid`
+    and inertia tensor `inertia` about the centroid (global), node acceleration, angular
+    velocity and acceleration (global). Newton-Euler: F = m a_G, M_G = I α + ω × I ω; the
+    joint's moment has no component about its axis (all global)."""
+    a_g = (np.asarray(acceleration) + np.cross(alpha, centroid) + np.cross(omega, np.cross(omega, centroid)))
+    force = mass * a_g
+    moment = (np.asarray(inertia) @ alpha + np.cross(omega, np.asarray(inertia) @ omega)
+              + np.cross(np.asarray(node) + centroid - np.asarray(centre), force))
+    return force, moment - (moment @ axis) * np.asarray(axis)

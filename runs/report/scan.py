@@ -1,0 +1,365 @@
+"""The report's "Rotating scan" section (docs/scan.md): the scan cases per connection, the
+paper's maneuvers with a prescribed and a controlled bus side by side, and the scan studies
+(runs/sweeps/studies.py), in numbers taken from the run folders and sweep tables; its figures."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (backend first: no display needed)
+import numpy as np  # noqa: E402
+
+from joints.magnetic import radial_law  # noqa: E402
+from models.geometry import clearance_tilt_limit  # noqa: E402
+from runs.analysis.metrics import ARCSEC_PER_DEG  # noqa: E402
+from runs.analysis.spectra import jitter_spectrum  # noqa: E402
+from runs.core.cases import CASES  # noqa: E402
+from runs.core.outputs import load_sensor, run_folder  # noqa: E402
+from runs.sweeps import table  # noqa: E402
+from runs.sweeps.engine import SPEC, TABLE  # noqa: E402
+from runs.sweeps.studies import SCAN_STUDIES, folder as study_folder  # noqa: E402
+
+SCAN_CASES = ("scan_spinup", "scan", "scan_maneuver")
+MANEUVERS = (("sinusoidal", "sinusoidal_controlled"), ("polynomial", "polynomial_controlled"))
+CONNECTIONS = ("ideal", "clearance", "magnetic")
+_STYLE = {"ideal": dict(color="k", lw=1.4), "clearance": dict(color="tab:red", lw=0.8),
+          "magnetic": dict(color="tab:blue", lw=0.8)}
+
+
+def _fmt(value, digits=3) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "n/a"
+    if value == 0:
+        return "0"
+    return f"{value:.{digits}g}" if 1e-3 <= abs(value) < 1e4 else f"{value:.{digits - 1}e}"
+
+
+def _contact_onsets(folder: Path, start: float, end: float = math.inf) -> int | None:
+    """Contact onsets of the journal in [start, end] from the sampled contact_force sensor."""
+    path = folder / "sensors" / "contact_force.txt"
+    if not path.exists():
+        return None
+    force = load_sensor(folder, "contact_force")
+    window = force[(force[:, 0] >= start) & (force[:, 0] <= end)]
+    touching = (np.abs(window[:, 1:4]) > 0).any(axis=1)
+    return int(((~touching[:-1]) & touching[1:]).sum())
+
+
+def _scan_table(summaries, case: str) -> list[str]:
+    lines = ["| connection | camera error max [deg] | camera error rms [arcsec] | camera jitter p-p [deg] | "
+             "bus jitter rms [deg] | bus attitude error max [deg] | bearing force 1x / 2x [N] | "
+             "bearing moment 1x / 2x [N m] | contact onsets | friction work [J] |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for connection in CONNECTIONS:
+        summary = summaries.get((case, connection))
+        if summary is None:
+            continue
+        m = summary["metrics"]
+        lines.append(
+            f"| {connection} | {_fmt(m['camera_attitude_error_max_deg'])} | "
+            f"{_fmt(m['camera_attitude_error_rms_arcsec'])} | {_fmt(m['jitter_peak_to_peak_deg'])} | "
+            f"{_fmt(m.get('bus_jitter_rms_deg'))} | {_fmt(m.get('bus_attitude_error_max_deg'))} | "
+            f"{_fmt(m.get('bearing_force_1x_n'))} / {_fmt(m.get('bearing_force_2x_n'))} | "
+            f"{_fmt(m.get('bearing_moment_1x_nm'))} / {_fmt(m.get('bearing_moment_2x_nm'))} | "
+            f"{m.get('contact_events_total', '-')} | {_fmt(m.get('friction_work_j'))} |")
+    return lines
+
+
+def _scan_findings(summaries, out: Path, params) -> list[str]:
+    """What the steady scan shows, in numbers from its runs and their closed forms."""
+    lines = []
+    reference = next((summaries[("scan", c)]["metrics"] for c in CONNECTIONS if ("scan", c) in summaries), None)
+    if reference is None:
+        return lines
+    force, moment = reference["unbalance_force_n"], reference["unbalance_moment_nm"]
+    arm = params["camera_centroid"][2] - params["bearing_center_z"]
+    lines.append(f"- The unbalance alone, on a camera turning about a fixed axis: U_s Ω² = {_fmt(force)} N and "
+                 f"U_d Ω² = {_fmt(moment)} N m, or {_fmt(moment + force * arm)} N m about the bearing centre (the "
+                 f"static part acts at the centroid, {arm:g} m above it; tests/test_scan.py checks both to 1 %).")
+    ideal = summaries.get(("scan", "ideal"))
+    if ideal:
+        m = ideal["metrics"]
+        lines.append(f"- Ideal joint: the bus carries {_fmt(m['bearing_force_1x_n'])} N at 1x, "
+                     f"{m['bearing_force_1x_n'] / force:.2f} of U_s Ω²: the free bus moves with the load (its "
+                     f"effective mass at the bearing, rotation included, is not infinite), and it jitters by "
+                     f"{_fmt(m['bus_jitter_rms_deg'])} deg rms ({_fmt(m['bus_jitter_rms_deg'] * ARCSEC_PER_DEG)} "
+                     f"arcsec) at the scan frequency, far above the 0.05 Hz the attitude control can reject.")
+    clearance = summaries.get(("scan", "clearance"))
+    if clearance:
+        m = clearance["metrics"]
+        limit = math.degrees(float(clearance_tilt_limit(params["clearance_radial"], params)))
+        lines.append(f"- Clearance bearing: any unbalance moment tilts the journal until it touches both planes, so "
+                     f"the camera error is the geometric limit atan(2c/L) = {limit:.4f} deg "
+                     f"({_fmt(m['camera_attitude_error_rms_deg'])} deg rms) and turns with the scan: "
+                     f"{_fmt(m['jitter_peak_to_peak_deg'])} deg peak to peak at {_fmt(m['dominant_frequency_hz'])} Hz. "
+                     f"The journal rides the bearing wall ({m['contact_events_total']} contact onsets, most in the "
+                     f"first seconds), the friction dissipates {_fmt(m.get('friction_work_j'))} J and the bus "
+                     f"carries {_fmt(m['bearing_force_1x_n'])} N at 1x.")
+    magnetic = summaries.get(("scan", "magnetic"))
+    if magnetic:
+        m = magnetic["metrics"]
+        law = radial_law(params)
+        tilt_stiffness = law.stiffness * params["bearing_span"] ** 2 / 2.0
+        predicted = math.degrees(m["bearing_moment_1x_nm"] / tilt_stiffness)
+        error = load_sensor(run_folder(out, "scan", "magnetic"), "camera_attitude_error")
+        tilt = float(np.mean(error[error[:, 0] >= CASES["scan"].quiet_from(magnetic["parameters"]), 3]))
+        lines.append(f"- Magnetic bearings: quasi-statically the tilt is the moment over the bearings' tilt stiffness "
+                     f"k_r L²/2 = {_fmt(tilt_stiffness)} N m/rad, so {_fmt(m['bearing_moment_1x_nm'])} N m tilts the "
+                     f"camera by {_fmt(predicted)} deg; the run's mean tilt is {_fmt(tilt)} deg (the tilt turns with "
+                     f"the scan, its size nearly constant; the rest: the tilt mode's dynamics and the spin's "
+                     f"gyroscopic coupling). The error stays under {_fmt(m['camera_attitude_error_max_deg'])} deg.")
+        if clearance:
+            ratio = clearance["metrics"]["camera_attitude_error_rms_deg"] / m["camera_attitude_error_rms_deg"]
+            lines.append(f"- Scanning, the mechanical bearing's camera error is {ratio:.0f}x the magnetic one's "
+                         "(rms): both are set by the unbalance moment, against the clearance or the magnetic "
+                         "stiffness.")
+    return lines
+
+
+def _spinup_lines(summaries) -> list[str]:
+    lines = ["| connection | within 1 % of scan_rate from [s] | motor torque max [N m] | bus attitude error max [deg] "
+             "| camera error max [deg] | contact onsets |", "|---|---|---|---|---|---|"]
+    for connection in CONNECTIONS:
+        summary = summaries.get(("scan_spinup", connection))
+        if summary:
+            m = summary["metrics"]
+            lines.append(f"| {connection} | {_fmt(m.get('scan_within_1_percent_from_s'))} | "
+                         f"{_fmt(m.get('scan_motor_torque_max_nm'))} | {_fmt(m.get('bus_attitude_error_max_deg'))} | "
+                         f"{_fmt(m['camera_attitude_error_max_deg'])} | {m.get('contact_events_total', '-')} |")
+    return lines
+
+
+def _drive_comparison(summaries, out: Path) -> list[str]:
+    """The paper's maneuvers with the prescribed attitude history and with the controller."""
+    lines = ["| maneuver | connection | bus | camera error max [deg] | final [deg] | after the maneuver: jitter p-p "
+             "[deg] | contact onsets | bus attitude error max [deg] |", "|---|---|---|---|---|---|---|---|"]
+    findings = []
+    for prescribed, controlled in MANEUVERS:
+        end = CASES[prescribed].quiet_from
+        for connection in CONNECTIONS:
+            pair = {}
+            for case, drive in ((prescribed, "prescribed"), (controlled, "controlled")):
+                summary = summaries.get((case, connection))
+                if summary is None:
+                    continue
+                m = summary["metrics"]
+                onsets = _contact_onsets(run_folder(out, case, connection), end(summary["parameters"]))
+                pair[drive] = (m, onsets)
+                lines.append(f"| {prescribed} | {connection} | {drive} | {_fmt(m['camera_attitude_error_max_deg'])} | "
+                             f"{_fmt(m['camera_attitude_error_final_deg'])} | {_fmt(m['jitter_peak_to_peak_deg'])} | "
+                             f"{'-' if onsets is None else onsets} | {_fmt(m.get('bus_attitude_error_max_deg'))} |")
+            if connection != "ideal" and len(pair) == 2:
+                (p, p_onsets), (c, c_onsets) = pair["prescribed"], pair["controlled"]
+                rattle = ""
+                if p_onsets is not None:
+                    rattle = (f"; after it the journal touches {p_onsets} times (prescribed) and {c_onsets} times "
+                              "(controlled)")
+                findings.append(
+                    f"- {prescribed}, {connection}: largest camera error "
+                    f"{_fmt(p['camera_attitude_error_max_deg'])} deg "
+                    f"prescribed, {_fmt(c['camera_attitude_error_max_deg'])} deg controlled "
+                    f"({c['camera_attitude_error_max_deg'] / p['camera_attitude_error_max_deg']:.2f}x); "
+                    f"post-maneuver jitter {_fmt(p['jitter_peak_to_peak_deg'])} -> "
+                    f"{_fmt(c['jitter_peak_to_peak_deg'])} "
+                    f"deg peak to peak{rattle}.")
+    return lines + [""] + findings
+
+
+def _study_rows(out: Path, name: str):
+    folder = study_folder(out, next(s for s in SCAN_STUDIES if s.name == name))
+    if not (folder / SPEC).exists():
+        return None
+    return [r for _, r in sorted(table.finished(folder / TABLE).items()) if r["status"] == "ok"]
+
+
+def _effects_lines(out: Path) -> list[str]:
+    """What the unbalance and the friction add: the effects studies' rows."""
+    lines = []
+    for connection in ("clearance", "magnetic"):
+        rows = _study_rows(out, f"scan_unbalance_{connection}")
+        if not rows:
+            continue
+        lines += [f"Unbalance, {connection} bearing (8 s of scan):", "",
+                  "| U_s [kg m] | U_d [kg m²] | camera error rms [deg] | bus jitter rms [deg] | force 1x [N] | "
+                  "moment 1x [N m] |", "|---|---|---|---|---|---|"]
+        lines += [f"| {_fmt(r['camera_static_unbalance'])} | {_fmt(r['camera_dynamic_unbalance'])} | "
+                  f"{_fmt(r['camera_attitude_error_rms_deg'])} | {_fmt(r.get('bus_jitter_rms_deg'))} | "
+                  f"{_fmt(r.get('bearing_force_1x_n'))} | {_fmt(r.get('bearing_moment_1x_nm'))} |" for r in rows]
+        lines.append("")
+    rows = _study_rows(out, "scan_friction_clearance")
+    if rows:
+        lines += ["Friction, clearance bearing (8 s of scan):", "",
+                  "| μ | camera error rms [deg] | camera jitter p-p [deg] | bus jitter rms [deg] | force 1x [N] | "
+                  "contact onsets | friction work [J] |", "|---|---|---|---|---|---|---|"]
+        lines += [f"| {_fmt(r['friction_coefficient'])} | {_fmt(r['camera_attitude_error_rms_deg'])} | "
+                  f"{_fmt(r['jitter_peak_to_peak_deg'])} | {_fmt(r.get('bus_jitter_rms_deg'))} | "
+                  f"{_fmt(r.get('bearing_force_1x_n'))} | {r.get('contact_events_total', '-')} | "
+                  f"{_fmt(r.get('friction_work_j'))} |" for r in rows]
+        lines.append("")
+    return lines
+
+
+def scan_rate_figure(out: Path, path: Path) -> Path | None:
+    """Camera error (rms) and bus jitter (rms) versus scan rate, one curve per connection, from
+    the scan_rate studies."""
+    found = {c: _study_rows(out, f"scan_rate_{c}") for c in CONNECTIONS}
+    found = {c: sorted(rows, key=lambda r: r["scan_rate"]) for c, rows in found.items() if rows}
+    if not found:
+        return None
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for connection, rows in found.items():
+        hz = [r["scan_rate"] / (2 * math.pi) for r in rows]
+        if connection != "ideal":
+            axes[0].loglog(hz, [r["camera_attitude_error_rms_deg"] for r in rows], "o-", label=connection,
+                           **_STYLE[connection])
+        axes[1].loglog(hz, [r["bus_jitter_rms_deg"] for r in rows], "o-", label=connection, **_STYLE[connection])
+    for ax, label in zip(axes, ("camera attitude error rms [deg]", "bus jitter rms [deg]"), strict=True):
+        ax.set_xlabel("scan rate [Hz]")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend()
+    fig.suptitle("Scan with the camera's unbalance: camera error and bus jitter versus scan rate")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def _power(x, y) -> float | None:
+    """The exponent of a power law y ∝ x^p through the points (None if a value is not positive)."""
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0]) if len(x) > 1 and min(y) > 0 else None
+
+
+def _scan_rate_lines(out: Path) -> list[str]:
+    lines = []
+    for connection in CONNECTIONS:
+        rows = _study_rows(out, f"scan_rate_{connection}")
+        if not rows:
+            continue
+        rows = sorted(rows, key=lambda r: r["scan_rate"])
+        hz = [r["scan_rate"] / (2 * math.pi) for r in rows]
+        jitter = [r["bus_jitter_rms_deg"] for r in rows]
+        errors = [r["camera_attitude_error_rms_deg"] for r in rows]
+
+        camera_slope = None if connection == "ideal" else _power(hz, errors)
+        jitter_slope = _power(hz, jitter)
+        lines.append(f"- {connection}: at {', '.join(f'{h:g}' for h in hz)} Hz the camera error is "
+                     f"{', '.join(_fmt(e) for e in errors)} deg rms"
+                     + (f" (∝ Ω^{camera_slope:.2f})" if camera_slope is not None else "")
+                     + f" and the bus jitter {', '.join(_fmt(j) for j in jitter)} deg rms"
+                     + (f" (∝ Ω^{jitter_slope:.2f})" if jitter_slope is not None else "") + ".")
+    if lines:
+        lines.append("- The unbalance's loads grow as Ω² (U_s Ω², U_d Ω²). The clearance bearing's error is "
+                     "its geometric tilt limit at every rate; the magnetic one follows the moment against the "
+                     "bearings' stiffness, and faster towards the camera's tilt mode on its bearings (3.8 Hz, "
+                     "docs/model.md).")
+    return lines
+
+
+def bearing_force_spectrum(summaries, out: Path, path: Path, case: str = "scan") -> Path | None:
+    """PSD of the in-plane bearing force on the bus (Welch, after the transient), per connection,
+    with the scan harmonics marked."""
+    folders = {c: run_folder(out, case, c) for c in CONNECTIONS if (case, c) in summaries}
+    if not folders:
+        return None
+    fig, ax = plt.subplots(figsize=(8, 4))
+    rate = None
+    for connection, folder in folders.items():
+        summary = summaries[(case, connection)]
+        force = load_sensor(folder, "bearing_force")
+        quiet = force[force[:, 0] >= CASES[case].quiet_from(summary["parameters"])]
+        spectrum = jitter_spectrum(quiet[:, 0], quiet[:, 1:3], resolution_hz=0.1)
+        ax.semilogy(spectrum.frequencies_hz[1:], spectrum.psd_deg2_per_hz[1:], label=connection, **_STYLE[connection])
+        rate = summary["metrics"].get("scan_rate_reached_rad_s", rate)
+    if rate:
+        for k in (1, 2):
+            ax.axvline(k * rate / (2 * math.pi), color="gray", ls=":", lw=1)
+    ax.set_ylim(bottom=max(ax.get_ylim()[0], 1e-10 * ax.get_ylim()[1]))
+    ax.set_xlabel("frequency [Hz] (dotted: 1x and 2x the scan)")
+    ax.set_ylabel("PSD of the bearing force on the bus [N²/Hz]")
+    ax.set_xlim(0, 10)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    ax.set_title(f"{case}: bearing force on the bus, in the bearing plane")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def camera_error_figure(summaries, out: Path, path: Path, case: str) -> Path | None:
+    folders = {c: run_folder(out, case, c) for c in ("clearance", "magnetic") if (case, c) in summaries}
+    if not folders:
+        return None
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for connection, folder in folders.items():
+        error = load_sensor(folder, "camera_attitude_error")
+        ax.semilogy(error[:, 0], np.maximum(error[:, 3], 1e-9), label=connection, **_STYLE[connection])
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("camera attitude error [deg]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    ax.set_title(f"{case}: camera attitude error relative to the bus")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def report_lines(summaries, out: Path, figures: Path, params) -> list[str]:
+    """The "Rotating scan" section (none without a scan run)."""
+    if not any(case in SCAN_CASES for case, _ in summaries):
+        return []
+    lines = ["## Rotating scan", "",
+             f"The camera scans at scan_rate = {params['scan_rate']:.4g} rad/s "
+             f"({params['scan_rate'] / (2 * math.pi):.3g} "
+             f"rev/s, an assumption; the study below sweeps it), turned by the scan motor (PI speed loop, limit "
+             f"{params['scan_motor_torque_limit']:g} N m) with its unbalance (ISO 21940-11 G "
+             f"{params['camera_balance_grade'] * 1e3:g} at that rate: U_s = "
+             f"{params['camera_static_unbalance']:.4g} kg m, "
+             f"U_d = {params['camera_dynamic_unbalance']:.4g} kg m²); the clearance bearing rubs with μ = "
+             f"{params['friction_coefficient']:g}; the free-floating bus holds its attitude under the controller "
+             f"({params['attitude_bandwidth_hz']:g} Hz, limit {params['attitude_torque_limit']:g} N m per axis). "
+             "Model, choices and sources: docs/scan.md.", "",
+             "### Steady scan (`scan`)", "", *_scan_table(summaries, "scan"), "",
+             *_scan_findings(summaries, out, params), "",
+             "### Spin-up from rest (`scan_spinup`)", "", *_spinup_lines(summaries), "",
+             "### The sinusoidal maneuver while scanning (`scan_maneuver`)", "",
+             *_scan_table(summaries, "scan_maneuver"),
+             "", "### The paper's maneuvers, prescribed and controlled", "",
+             "The paper's cases prescribe the bus's attitude history exactly; `*_controlled` fly the same maneuvers "
+             "with the attitude controller on a free-floating bus (camera not scanning, as in the paper).", "",
+             *_drive_comparison(summaries, out), ""]
+    ended = [f"- {case}/{connection} ended at t = {_fmt(s['metrics']['ended_at_s'])} s of "
+             f"{_fmt(CASES[case].duration(s['parameters']))} s: "
+             f"{s['metrics']['ended_because']}." for (case, connection), s in summaries.items()
+             if s["metrics"].get("ended_because")]
+    if ended:
+        lines += ["### Runs that ended early", "",
+                  "A run ends where its motion leaves what the model can describe, and its numbers hold up "
+                  "to there:", "", *ended, ""]
+    effects = _effects_lines(out)
+    if effects:
+        lines += ["### What the unbalance and the friction add", "", *effects]
+    rate_lines = _scan_rate_lines(out)
+    made = []
+    if rate_lines:
+        lines += ["### Camera error and bus jitter versus scan rate", "",
+                  "The same camera (its unbalance fixed at the defaults) scanning at other rates, 8 s each "
+                  "(`python -m runs studies`, tables in `results/studies/scan_rate_*`):", "", *rate_lines, ""]
+        if scan_rate_figure(out, figures / "scan_rate_study.png"):
+            made.append(("scan_rate_study.png", "Camera error and bus jitter versus scan rate."))
+    for name, caption, maker in (
+            ("scan_bearing_force_spectrum.png", "Bearing force on the bus in steady scan: spectrum.",
+             lambda p: bearing_force_spectrum(summaries, out, p)),
+            ("scan_camera_attitude_error.png", "Camera attitude error in steady scan.",
+             lambda p: camera_error_figure(summaries, out, p, "scan")),
+            ("scan_maneuver_camera_attitude_error.png", "Camera attitude error, sinusoidal maneuver while scanning.",
+             lambda p: camera_error_figure(summaries, out, p, "scan_maneuver"))):
+        if maker(figures / name):
+            made.append((name, caption))
+    lines += [f"![{caption}]({figures.name}/{name})\n\n{caption}\n" for name, caption in made]
+    return lines
