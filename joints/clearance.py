@@ -13,13 +13,13 @@ python) and as exudyn.symbolic expressions (force_law = symbolic), where the bra
 IfThenElse / max and δ̇⁻ is a named variable set once per step. It is not linear, so it has no
 built-in Exudyn connector (force_law = builtin is refused: parameter_problems).
 
-Friction (friction_coefficient > 0): Ambrósio's modified Coulomb law (Ambrósio 2003; used in
+Friction (bearing_friction = on, friction_coefficient > 0): Ambrósio's modified Coulomb law (Ambrósio 2003; used in
 clearance joints by Flores et al. 2008) at each contact, F_t = -μ c_d(|s|) F_n s/|s| with s the
 slip velocity of the journal's surface over the bearing's, c_d rising linearly from 0 at
 friction_velocity_low to 1 at friction_velocity_high. Radial contacts: at the journal's surface
 point R_J n, a force and its moment about the journal centre; thrust faces: the spin's slip
 R_J ω_z gives a torque about the axis (the faces' lateral sliding is left out, docs/scan.md).
-With friction_coefficient = 0 none of it is built, and the bearing is exactly the frictionless one.
+Without it none of it is built, and the bearing is exactly the frictionless one.
 """
 from __future__ import annotations
 
@@ -192,8 +192,9 @@ class FrictionLaw:
 
 
 def friction_law(params) -> FrictionLaw | None:
-    """The bearing's friction, or None without it (friction_coefficient = 0)."""
-    if params["friction_coefficient"] == 0.0:
+    """The bearing's friction, or None without it (bearing_friction = off or friction_coefficient = 0;
+    'auto' outside a case: off)."""
+    if params["bearing_friction"] != "on" or params["friction_coefficient"] == 0.0:
         return None
     return FrictionLaw(params["friction_coefficient"], params["friction_velocity_low"],
                        params["friction_velocity_high"], params["journal_radius"])

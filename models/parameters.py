@@ -326,6 +326,10 @@ _DEFINITIONS += (
        ANY),
     _p("camera_dynamic_unbalance_phase", 0.0, "rad",
        "choice: direction of the couple's plane from camera x", ANY),
+    _p("bearing_friction", "auto", "-",
+       "choice: friction in the clearance bearing and the touchdown bearing: 'on', 'off', or "
+       "'auto' = off in the paper's cases (the paper's contact law is normal only, so its "
+       "comparison is unchanged), on in the others", choices=("auto", "on", "off")),
     _p("friction_coefficient", 0.1, "-",
        "Marks' Standard Handbook for Mechanical Engineers, Table 3.2.1: hard steel on hard steel, "
        "lubricated, sliding 0.03-0.12 (dry 0.42); the upper end", NON_NEGATIVE),

@@ -119,7 +119,7 @@ def test_clearance_friction_symbolic_law_equals_the_python_law():
     """With friction the connectors also give a torque, from the journal's relative angular
     velocity: both forms agree, force and torque, on states that touch or not, spin either way
     or slowly (inside the regularisation band), slide axially and tilt."""
-    system, mbs, bodies, params = _housing_and_journal(resolve({"friction_coefficient": 0.3}))
+    system, mbs, bodies, params = _housing_and_journal(resolve({"bearing_friction": "on", "friction_coefficient": 0.3}))
     bearing = ClearanceBearing(params)
     bearing.memory.approach = [0.26, 1e-6, 0.05, 0.26]
     impact_velocities = tuple(esym.Real(f"impact_velocity_{name}", v)

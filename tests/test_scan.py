@@ -226,3 +226,18 @@ def test_bad_scan_input_is_one_line_and_exit_2(setting, message):
     assert result.returncode == 2, result.stderr
     assert len(result.stderr.strip().splitlines()) == 1 and message in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_friction_acts_outside_the_papers_cases_only():
+    """bearing_friction = auto keeps the paper's cases on the paper's normal-only contact law (their
+    comparison unchanged) and puts friction into the scan cases; on and off choose everywhere."""
+    from joints.clearance import friction_law
+    from runs.core.cases import settled
+
+    params = resolve()
+    for name in ("free", "sinusoidal", "polynomial", "flywheel", "flywheel_spin", "sinusoidal_controlled"):
+        assert friction_law(settled(CASES[name], params)) is None, name
+    for name in ("scan", "scan_spinup", "scan_maneuver"):
+        assert friction_law(settled(CASES[name], params)).coefficient == params["friction_coefficient"], name
+    assert friction_law(settled(CASES["free"], {**params, "bearing_friction": "on"})) is not None
+    assert friction_law(settled(CASES["scan"], {**params, "bearing_friction": "off"})) is None

@@ -35,8 +35,8 @@ class Case:
 
 # What a parameter set to 'auto' means in a case that does not say (AUTO), and in the paper's
 # cases (PAPER_AUTO: nothing beyond the paper, so its comparison is unchanged).
-AUTO = {"mag_touchdown": "on", "amb_failure_axes": "none"}
-PAPER_AUTO = {"mag_touchdown": "off"}
+AUTO = {"mag_touchdown": "on", "amb_failure_axes": "none", "bearing_friction": "on"}
+PAPER_AUTO = {"mag_touchdown": "off", "bearing_friction": "off"}
 
 
 def settled(case: Case, params) -> dict:
