@@ -199,10 +199,10 @@ def test_friction_law_by_hand():
 
 
 def test_without_friction_the_bearing_is_the_frictionless_one():
-    """bearing_friction = on with friction_coefficient = 0 builds the frictionless connectors: the free case's first 0.05 s
-    gives the numbers of the code without friction (tests/data/clearance_frictionless.json, made
-    by that code at its last change, main 77e0d6c; equal bit for bit on the machine that recorded
-    them, 1e-9 allows for another's round-off)."""
+    """bearing_friction = on with friction_coefficient = 0 builds the frictionless connectors: the
+    free case's first 0.05 s gives the numbers of the code without friction
+    (tests/data/clearance_frictionless.json, made by that code at its last change, main 77e0d6c;
+    equal bit for bit on the machine that recorded them, 1e-9 allows for another's round-off)."""
     stored = json.loads((Path(__file__).parent / "data" / "clearance_frictionless.json").read_text())
     for force_law, expected in stored.items():
         params = resolve({"free_duration": 0.05, "panel_model": "rigid", "force_law": force_law,
@@ -247,8 +247,8 @@ def test_friction_work_equals_the_energy_lost_in_an_impact():
     """An elastic impact (e = 1: the normal force stores and returns its energy) of a journal
     spinning at 20 rad/s: it slides through the whole contact (slip R_J ω = 0.5 m/s), and the
     kinetic energy it loses is the friction work the bearing counts, to 1e-3."""
-    params = resolve({"restitution": 1.0, "bearing_friction": "on", "friction_coefficient": 0.1, "contact_steps_per_impact": 40,
-                      "output_period": 1e-5})
+    params = resolve({"restitution": 1.0, "bearing_friction": "on", "friction_coefficient": 0.1,
+                      "contact_steps_per_impact": 40, "output_period": 1e-5})
     energy, summary, _ = _spinning_journal(params, (0.1, 0.0, 0.0), 20.0, 0.002)
     assert summary["contact_events"]["radial_lower"] == summary["contact_events"]["radial_upper"] == 1
     lost = energy[0] - energy[-1]
@@ -272,7 +272,8 @@ def test_a_spinning_journal_whirls_backward_in_contact(friction):
     a rotor rubbing its stator (H. F. Black, J. Mech. Eng. Sci. 10, 1968; D. Childs,
     Turbomachinery Rotordynamics, 1993), which ends in continuous backward rolling (dry whip, the
     next few ms, not simulated here). Without friction it bounces back and forth through the centre."""
-    params = resolve({"bearing_friction": "on", "friction_coefficient": friction, "restitution": 0.5, "output_period": 1e-5})
+    params = resolve({"bearing_friction": "on", "friction_coefficient": friction, "restitution": 0.5,
+                      "output_period": 1e-5})
     _, summary, offset = _spinning_journal(params, (0.05, 0.0, 0.0), 20.0, 0.025)
     angles = _contact_angles(offset, params["clearance_radial"])
     assert len(angles) >= 3
@@ -300,7 +301,8 @@ def test_whirl_watch_by_hand():
 def test_a_journal_in_dry_whip_ends_the_run_as_a_result():
     """The spinning journal of the whirl test goes on to roll backward round the bearing (dry
     whip, about 29 ms after it was thrown): the watch ends the run 5 ms into it, with the reason."""
-    params = resolve({"bearing_friction": "on", "friction_coefficient": 0.1, "restitution": 0.5, "clearance_whip_duration": 0.005})
+    params = resolve({"bearing_friction": "on", "friction_coefficient": 0.1, "restitution": 0.5,
+                      "clearance_whip_duration": 0.005})
     system = exu.SystemContainer()
     mbs = system.AddSystem()
     housing = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, 0.0], inertia=eu.InertiaCuboid(1e9 / 8.0, [2.0] * 3),
