@@ -33,7 +33,7 @@ from joints import CONNECTIONS
 from models.parameters import ParameterError, resolve
 from runs.analysis.pointing import pointing_problems
 from runs.core import outputs
-from runs.core.cases import CASES, case_problems
+from runs.core.cases import CASES, case_problems, settled
 from runs.core.errors import SimulationError
 from runs.core.simulate import run
 from runs.sweeps import table
@@ -57,7 +57,7 @@ def evaluate(case: str, connection: str, overrides: Mapping) -> dict:
     except ParameterError as error:
         return {"status": "refused", "wall_time_s": 0.0, "worker": worker,
                 "notes": " | ".join(str(error).splitlines())}
-    unstable = CONNECTIONS[connection].stability_problems(params)
+    unstable = CONNECTIONS[connection].stability_problems(settled(CASES[case], params))
     metrics, stopped, stopped_at = {}, [], None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
