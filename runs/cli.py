@@ -202,12 +202,13 @@ def _sweep(args, command: str) -> None:
 
 
 def _list() -> None:
+    width = max(len(name) for name in (*CASES, *CONNECTIONS))
     print("cases:")
     for case in CASES.values():
-        print(f"  {case.name:12s} {case.description} ({case.paper_reference})")
+        print(f"  {case.name:{width}s}  {case.description} ({case.paper_reference})")
     print("connections (or all):")
     for connection in CONNECTIONS.values():
-        print(f"  {connection.name:12s} {connection.summary}")
+        print(f"  {connection.name:{width}s}  {connection.summary}")
     print("parameters (override with --params FILE or --set NAME=VALUE; 'params' prints them as TOML):")
     for p in PARAMETERS.values():
         value = ",".join(str(v) for v in p.value) if isinstance(p.value, tuple) else p.value
