@@ -12,8 +12,9 @@ Beyond the paper (docs/magnetic-bearing.md; pure physics in joints/amb.py), each
 whose default keeps the paper's bearing: the force from the currents of a differential
 electromagnet pair (mag_model = nonlinear), a digital controller (mag_controller = digital)
 whose held currents the compiled law reads as named symbolic values set once per step, a
-touchdown bearing (mag_touchdown) with the clearance bearing's contact law and step control,
-and a loss of power (amb_failure_axes at amb_failure_time).
+touchdown bearing (mag_touchdown) with the clearance bearing's contact law, friction and step
+control, and a loss of power (amb_failure_axes at amb_failure_time), after which a dry whip on
+the touchdown bearing ends the run as the clearance bearing's does (joints.clearance.WhirlWatch).
 """
 from __future__ import annotations
 
@@ -26,7 +27,8 @@ import numpy as np
 
 from joints import amb
 from joints.attachment import Attachment
-from joints.clearance import STEP_CONTROL, ClearanceBearing, ContactSteps, impact_velocity_variables
+from joints.clearance import (STEP_CONTROL, ClearanceBearing, ContactSteps, FrictionalConnector, FrictionMeter,
+                              WhirlWatch, angular_velocities, impact_velocity_variables)
 from joints.connection import Connection
 from joints.bearing import BearingConnector, ReactionMoment, connector_states
 from joints.loads import connector_load
@@ -233,13 +235,17 @@ class BearingLaw:
     """The force law of one connector of the extended bearing: the magnetic force of its
     controlled axes (linear or pair law, at the PD's current or the held digital current, times
     the loop's power) plus the touchdown bearing's contact force (`contact`, a function of
-    (u, v), and its symbolic twin `contact_expression`)."""
+    (u, v), and its symbolic twin `contact_expression`). With the touchdown bearing's friction,
+    `load` and `load_expression` give the six-component load of a FrictionalConnector: the
+    magnetic force plus the touchdown bearing's load (`contact_load`, of (u, v, w), and
+    `contact_load_expression`), whose `force` stays the normal part (for the friction power)."""
 
     def __init__(self, components, law: AxisLaw, pair, loop: int, inputs: LawInputs, contact=None,
-                 contact_expression=None):
+                 contact_expression=None, contact_load=None, contact_load_expression=None):
         self.components = components      # ((housing component, axis index in amb.AXES), ...)
         self.law, self.pair, self.loop, self.inputs = law, pair, loop, inputs
         self.contact, self.contact_expression = contact, contact_expression
+        self.contact_load, self.contact_load_expression = contact_load, contact_load_expression
 
     def _magnetic(self, u, v, currents, power, sym):
         f = [0.0, 0.0, 0.0]
@@ -263,6 +269,17 @@ class BearingLaw:
         if self.contact_expression is not None:
             f = [a + b for a, b in zip(f, self.contact_expression(u, v), strict=True)]
         return tuple(f)
+
+    def load(self, u, v, w):
+        f = self._magnetic(u, v, self.inputs.current, self.inputs.power, None)
+        return tuple(a + b for a, b in zip((*f, 0.0, 0.0, 0.0), self.contact_load(u, v, w), strict=True))
+
+    def load_expression(self, u, v, w):
+        import exudyn as exu
+
+        f = self._magnetic(u, v, self.inputs.current_symbols, self.inputs.power_symbols, exu.symbolic)
+        load = self.contact_load_expression(u, v, w)
+        return (*(a + b for a, b in zip(f, load[:3], strict=True)), *load[3:])
 
 
 def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
@@ -342,7 +359,8 @@ def _attach_extended(mbs, bodies, params, sensor_dir=None) -> Attachment:
     """The bearing with whatever of the digital controller, pair law, touchdown bearing and
     power failure `params` asks for. Hooks, in order: the touchdown bearing's (impact memory,
     contact step control; joints.clearance.ContactSteps), then the bearing's own: the power cut,
-    the controller's sample and held currents, the reaction moment and the excursion check
+    the controller's sample and held currents, the reaction moment, with touchdown friction its
+    work (FrictionMeter) and, after a power failure, the whirl watch, and the excursion check
     before each step; after Newton, no step may cross a sample instant or the failure time."""
     import exudyn as exu
 
@@ -354,9 +372,9 @@ def _attach_extended(mbs, bodies, params, sensor_dir=None) -> Attachment:
     pairs = pair_laws(params) if params["mag_model"] == "nonlinear" else {"radial": None, "axial": None}
     inputs = LawInputs(digital, bool(failing), symbolic)
     step = solver_step(params)
-    touchdown = contact = None
+    touchdown = contact = meter = watch = None
     impact_velocities = ()
-    contacts = contact_expressions = (None, None, None)
+    contacts = contact_expressions = loads = load_expressions = (None, None, None)
     if touchdown_on(params):
         gap = params["mag_touchdown_gap"]
         touchdown = ClearanceBearing(params, radial_clearance=gap, axial_clearance=gap)
@@ -365,17 +383,33 @@ def _attach_extended(mbs, bodies, params, sensor_dir=None) -> Attachment:
         impact_velocities = impact_velocity_variables(params)
         if impact_velocities:
             contact_expressions = touchdown.force_expressions(exu.symbolic, impact_velocities)
+        if touchdown.friction is not None:
+            loads = (functools.partial(touchdown.radial_load, 0), functools.partial(touchdown.radial_load, 1),
+                     touchdown.axial_load)
+            if impact_velocities:
+                load_expressions = touchdown.load_expressions(exu.symbolic, impact_velocities)
     sensors, connectors = {}, []
     layout = (((0, 0), (1, 1)), ((0, 2), (1, 3)), ((2, 4),))   # (housing component, axis) per connector
     for index, (name, position, radial, axial) in enumerate(_bearings(params)):
         law = BearingLaw(layout[index], radial or axial, pairs["radial" if radial else "axial"],
-                         amb.LOOPS.index(name), inputs, contacts[index], contact_expressions[index])
-        connector = BearingConnector(mbs, bodies, params, position, law.force, law.expression if symbolic else None)
+                         amb.LOOPS.index(name), inputs, contacts[index], contact_expressions[index], loads[index],
+                         load_expressions[index])
+        if law.contact_load is not None:
+            connector = FrictionalConnector(mbs, bodies, params, position, law.load, law.force,
+                                            law.load_expression if symbolic else None)
+        else:
+            connector = BearingConnector(mbs, bodies, params, position, law.force,
+                                         law.expression if symbolic else None)
         sensors[f"bearing_{name}_offset"] = connector.offset_sensor
         connectors.append(connector)
     reaction = ReactionMoment(mbs, bodies.bus_node, connectors)
     if touchdown is not None:
         contact = ContactSteps(touchdown, connectors, params, impact_velocities, long_step=step)
+    if touchdown is not None and touchdown.friction is not None:
+        meter = FrictionMeter(connectors)
+        if failing:      # a rotor dropped with friction can go into dry whip: the run ends there, a result
+            watch = WhirlWatch(params["clearance_whip_whirl_ratio"], params["clearance_whip_min_spin"],
+                               params["clearance_whip_duration"])
     controller = amb.DigitalController(digital_settings(params)) if digital else None
     excursion = _ExcursionCheck(params)
     events = _Events(params, failing)
@@ -397,6 +431,11 @@ def _attach_extended(mbs, bodies, params, sensor_dir=None) -> Attachment:
         if reaction.held:
             reaction.start_step(states)
         events.track(t_start, states, contact)
+        if meter is not None:
+            loaded = contact.loaded()
+            meter.start_step(mbs_, t_start, states, loaded)
+            if watch is not None and watch.update(t_start, *states[0], connectors[0].spin[2], loaded[0]):
+                return False          # dry whip: a result up to here (ended)
         return excursion.check(states, t)     # False stops the solver
 
     def post_newton(mbs_, t):
@@ -440,6 +479,8 @@ def _attach_extended(mbs, bodies, params, sensor_dir=None) -> Attachment:
             metrics.update(controller.summary())
         if touchdown is not None:
             metrics.update({f"touchdown_{name}": value for name, value in touchdown.summary().items()})
+        if meter is not None:
+            metrics["touchdown_friction_work_j"] = meter.work
         if failing:
             metrics.update(events.summary(sensor_data))
         return metrics
@@ -449,14 +490,19 @@ def _attach_extended(mbs, bodies, params, sensor_dir=None) -> Attachment:
 
     arms = [position - bearing_center(params) for _, position, _, _ in _bearings(params)]
 
-    def bearing_load(mbs_):     # magnetic and touchdown forces, as the connectors' laws give them
+    def bearing_load(mbs_):     # magnetic and touchdown loads, as the connectors' laws give them
         states = connector_states(mbs_, connectors)
-        return connector_load([(u, c.force(u, v)) for c, (u, v) in zip(connectors, states, strict=True)], arms)
+        if meter is None:
+            return connector_load([(u, c.force(u, v)) for c, (u, v) in zip(connectors, states, strict=True)], arms)
+        spins = angular_velocities(mbs_, connectors)
+        return connector_load([(u, c.load(u, v, w)) for c, (u, v), w in zip(connectors, states, spins, strict=True)],
+                              arms)
 
     return Attachment(sensors, summary, problem, solver, step_control="; ".join(control) or "fixed step",
                       keep=(*inputs.symbols(), *impact_velocities,
                             *(c.symbolic for c in connectors if c.symbolic is not None)),
-                      pre_step=hooks, post_newton=(post_newton,), bearing_load=bearing_load)
+                      pre_step=hooks, post_newton=(post_newton,), bearing_load=bearing_load,
+                      ended=lambda: watch.found if watch is not None else None)
 
 
 def digital_settings(params) -> amb.DigitalSettings:
@@ -478,9 +524,9 @@ class _Events:
     failure time (`crossing`; with the digital controller, whose steps keep to the sample grid,
     the power goes at the first step that starts at or after it, which is the failure time
     itself when that is a multiple of the sample period), and what the drop does (`track`, at
-    each step start: the first touchdown contact after the failure and the whirl of the journal
-    centres on the touchdown bearing: their orbit angle about the bearing axis, unwrapped, while
-    they are out by more than half the touchdown gap)."""
+    each step start: the first touchdown contact after the failure and, from then on, the whirl of
+    the journal centres on the touchdown bearing: their orbit angle about the bearing axis,
+    unwrapped, while they are out by more than half the touchdown gap)."""
 
     def __init__(self, params, failing):
         self.loops = [amb.LOOPS.index(loop) for loop in failing]
@@ -511,6 +557,8 @@ class _Events:
             return
         if self.touchdown_time is None and contact is not None and any(p > 0.0 for p, _ in contact.gaps):
             self.touchdown_time = t_start
+        if self.touchdown_time is None:
+            return                           # the drop is not a whirl
         for plane in (0, 1):
             u = states[plane][0]
             if math.hypot(u[0], u[1]) < self.orbit_radius:
@@ -546,7 +594,9 @@ class _Events:
         return {**metrics,
                 "camera_attitude_error_max_before_failure_deg": float(error[before, 3].max()) if before.any() else None,
                 "camera_attitude_error_max_after_failure_deg": float(error[after, 3].max()) if after.any() else None,
-                "rotor_spin_rad_s": spin, "whirl_direction": direction}
+                "rotor_spin_rad_s": spin, "whirl_direction": direction,
+                # whirl over spin: +1 synchronous (the unbalance's), -R_J / gap rolling backward (dry whip)
+                "whirl_ratio": 2.0 * math.pi * rate / spin if abs(spin) >= 1e-3 else None}
 
 
 def _relative_spin(sensor_data, rows) -> float:

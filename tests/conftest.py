@@ -30,11 +30,11 @@ def runs(*args, env=None, timeout=300) -> subprocess.CompletedProcess:
                           env=env, timeout=timeout)
 
 
-def journal_model(attach, params, velocity=(0.0, 0.0, 0.0), load=None):
+def journal_model(attach, params, velocity=(0.0, 0.0, 0.0), load=None, spin=0.0):
     """A 30 kg journal at the bearing centre inside a 1e9 kg housing (the wall; no spacecraft),
     joined by `attach` (a connection's attach function), its step hooks installed; `load`: a
-    force pair [N] pressing the journal against the housing. Returns (system, mbs, attachment,
-    journal velocity sensor), assembled."""
+    force pair [N] pressing the journal against the housing; `spin` [rad/s] about the bearing
+    axis. Returns (system, mbs, attachment, journal velocity sensor), assembled."""
     import exudyn as exu
     import exudyn.itemInterface as items
     import exudyn.utilities as eu
@@ -50,6 +50,7 @@ def journal_model(attach, params, velocity=(0.0, 0.0, 0.0), load=None):
                                   nodeType=exu.NodeType.RotationEulerParameters)
     centre = bearing_center(params)
     journal = mbs.CreateRigidBody(referencePosition=list(centre), initialVelocity=list(velocity),
+                                  initialAngularVelocity=[0.0, 0.0, spin],
                                   inertia=eu.InertiaSphere(params["camera_mass"], 0.05),
                                   nodeType=exu.NodeType.RotationEulerParameters)
     bodies = SimpleNamespace(bus=housing, bus_node=mbs.GetObject(housing)["nodeNumber"], bus_origin=np.zeros(3),

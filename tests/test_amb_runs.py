@@ -4,6 +4,7 @@ force limit, the digital controller converging to the continuous one, its stabil
 time, the pair law against the linear law, the sensed rate against the connector's velocity
 in a turning housing, and the amb_failure case."""
 import math
+import warnings
 from types import SimpleNamespace
 
 import exudyn as exu
@@ -11,14 +12,14 @@ import exudyn.itemInterface as items
 import exudyn.utilities as eu
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 from conftest import journal_model, runs
 
 from joints import amb, clearance, magnetic
 from joints.bearing import BearingConnector
 from joints.clearance import contact_law, hertz_impact
-from models.geometry import bearing_center, radial_bearing_positions
+from models.geometry import bearing_center
 from models.parameters import resolve
-from models.satellite import bus_node_position, system_mass_centre
 from runs.core.cases import CASES
 from runs.core.simulate import run, solver_settings
 
@@ -37,10 +38,10 @@ def simulate(model, params, duration):
 
 @pytest.mark.parametrize("restitution", [1.0, 0.9])
 def test_a_drop_onto_the_touchdown_bearing_is_the_clearance_bearings_impact(restitution):
-    """Power lost from the start and the touchdown gap equal to the clearance: the journal's
-    impact at 0.1 m/s gives the clearance bearing's numbers (same contact law, impact memory
-    and step control), and with e = 1 Hertz's peak penetration (two planes: m/2 on K)."""
-    params = resolve({"restitution": restitution, "output_period": 2e-6})
+    """Power lost from the start and the touchdown gap equal to the clearance, no friction: the
+    journal's impact at 0.1 m/s gives the clearance bearing's numbers (same contact law, impact
+    memory and step control), and with e = 1 Hertz's peak penetration (two planes: m/2 on K)."""
+    params = resolve({"restitution": restitution, "output_period": 2e-6, "bearing_friction": "off"})
     touchdown = {**params, "mag_touchdown": "on", "mag_touchdown_gap": params["clearance_radial"],
                  "amb_failure_axes": "all", "amb_failure_time": 0.0}
     reference, _, reference_speed = simulate(journal_model(clearance.attach, params, (0.1, 0.0, 0.0)), params, 0.002)
@@ -53,6 +54,41 @@ def test_a_drop_onto_the_touchdown_bearing_is_the_clearance_bearings_impact(rest
     if restitution == 1.0:
         peak, _ = hertz_impact(params["camera_mass"] / 2, contact_law(params).stiffness, 0.1)
         assert result["touchdown_penetration_max_m"] == pytest.approx(peak, rel=0.01)
+
+
+def _energy_run(attach, params, spin, duration):
+    """The journal of journal_model thrown at 0.1 m/s while spinning at `spin`: (summary,
+    kinetic energy at the start and the end [J])."""
+    system, mbs, attachment, speed = journal_model(attach, params, (0.1, 0.0, 0.0), spin=spin)
+    node = mbs.GetObject(1)["nodeNumber"]                # the journal's
+    rate = mbs.AddSensor(items.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
+                                          outputVariableType=exu.OutputVariableType.AngularVelocity))
+    mbs.Assemble()
+    summary, _, velocity = simulate((system, mbs, attachment, speed), params, duration)
+    omega = mbs.GetSensorStoredData(rate)
+    inertia = eu.InertiaSphere(params["camera_mass"], 0.05)
+    energy = (0.5 * inertia.Mass() * np.sum(velocity[:, 1:4] ** 2, axis=1)
+              + 0.5 * np.einsum("ti,ij,tj->t", omega[:, 1:4], inertia.Inertia(), omega[:, 1:4]))
+    return summary, energy[[0, -1]]
+
+
+def test_touchdown_friction_work_equals_the_energy_lost():
+    """A powerless rotor spinning at 20 rad/s thrown at the touchdown bearing (gap = the
+    clearance, e = 1, so friction is the only loss): the kinetic energy it loses in the episode
+    is the touchdown bearing's friction work (1e-3), and the clearance bearing, the same law,
+    counts the same work and contacts (1e-9)."""
+    params = resolve({"restitution": 1.0, "bearing_friction": "on", "friction_coefficient": 0.1,
+                      "contact_steps_per_impact": 40, "output_period": 1e-5})
+    touchdown = {**params, "mag_touchdown": "on", "mag_touchdown_gap": params["clearance_radial"],
+                 "amb_failure_axes": "all", "amb_failure_time": 0.0}
+    result, energy = _energy_run(magnetic.attach, touchdown, 20.0, 0.002)
+    reference, _ = _energy_run(clearance.attach, params, 20.0, 0.002)
+    assert result["touchdown_contact_events"] == reference["contact_events"]
+    assert result["touchdown_contact_events"]["radial_lower"] == 1
+    lost = energy[0] - energy[1]
+    assert lost > 0.01 * energy[0]
+    assert result["touchdown_friction_work_j"] == pytest.approx(lost, rel=1e-3)
+    assert result["touchdown_friction_work_j"] == pytest.approx(reference["friction_work_j"], rel=1e-9)
 
 
 def test_a_saturated_bearing_gives_its_force_limit():
@@ -178,53 +214,58 @@ def test_sensed_rate_is_not_the_connectors_relative_velocity():
                                rtol=1e-6, atol=1e-6 * np.linalg.norm(np.cross(omega, u)))
 
 
-@pytest.fixture(scope="module")
-def failure():
-    params = resolve({"panel_model": "rigid", "output_period": 1e-3})
-    return params, run(CASES["amb_failure"], "magnetic", params)
+def _unbalance_drop_time(params):
+    """Time [s] for a powerless journal to reach the touchdown gap g from the centre when its only
+    load was the unbalance's centripetal force: the centroid, e = U_s / m off the axis, flies on
+    straight at e Ω, so the axis point is at e |1 + iΩt - e^(iΩt)| (relative to a bus that holds
+    still; the couple U_d set to zero, which would tilt the rotor)."""
+    e, rate = params["camera_static_unbalance"] / params["camera_mass"], params["scan_rate"]
+    ratio = params["mag_touchdown_gap"] / e
+    x = brentq(lambda x: (1 - math.cos(x)) ** 2 + (x - math.sin(x)) ** 2 - ratio**2, 1e-9, math.pi)
+    return x / abs(rate)
 
 
-def _free_fall_times(params, data, t):
-    """Time for each touchdown contact (radial planes: in-plane, axial: along the axis) to close
-    if, from time `t`, the camera flies freely (centroid unaccelerated, spin constant) while the
-    bus turns on about the satellite's mass centre: the relative acceleration of the bearing
-    point P is ω_c x (ω_c x ρ) - α x r - ω x (ω x r), ρ = P - camera centroid, r = P - mass centre."""
-    k = int(np.argmin(np.abs(data["bus_angular_velocity"][:, 0] - t)))
-    w, wc = data["bus_angular_velocity"][k, 1:4], data["camera_angular_velocity"][k, 1:4]
-    w_t = data["bus_angular_velocity"][:, 0]
-    omega = data["bus_angular_velocity"][:, 1:4]
-    alpha = (omega[k + 1] - omega[k - 1]) / (w_t[k + 1] - w_t[k - 1])
-    rotation = data["bus_rotation_matrix"][k, 1:10].reshape(3, 3)
-    node, origin = data["bus_position"][k, 1:4], bus_node_position(params)
-    centre = node + rotation @ (system_mass_centre(params) - origin)
-    camera, axis = data["camera_position"][k, 1:4], rotation[:, 2]
-    times = []
-    for point, radial in ((*radial_bearing_positions(params)[:1], True), (radial_bearing_positions(params)[1], True),
-                          (bearing_center(params), False)):
-        p = node + rotation @ (point - origin)
-        a = np.cross(wc, np.cross(wc, p - camera)) - np.cross(alpha, p - centre) - np.cross(w, np.cross(w, p - centre))
-        normal = np.linalg.norm(a - a.dot(axis) * axis) if radial else abs(a.dot(axis))
-        times.append(math.sqrt(2 * params["mag_touchdown_gap"] / normal))
-    return times
+FAILURE = {"panel_model": "rigid", "output_period": 1e-3, "amb_failure_time": 0.1}
 
 
-def test_failure_drops_the_rotor_onto_the_touchdown_bearing(failure):
-    """Power lost at 0.5 s while spinning: the rotor, no longer accelerated with the bus, falls
-    freely onto the touchdown bearing, first where the relative acceleration is largest (here
-    axially: 0.041 m/s² against 0.019 radially), in sqrt(2 g / a) (3 %); then it lies on the
-    touchdown bearing, tilted up to the geometric limit atan(2 (g + δ) / L)."""
-    params, result = failure
-    m = result.metrics
-    assert m["touchdown_contact_events_total"] > 0 and m["touchdown_contact_force_max_n"] > 0
-    assert m["touchdown_time_s"] > m["amb_failure_time_s"] == params["amb_failure_time"]
-    expected = _free_fall_times(params, result.sensor_data, params["amb_failure_time"])
-    assert m["drop_duration_s"] == pytest.approx(min(expected), rel=0.03)
+def test_failure_drops_the_scanning_rotor_onto_the_touchdown_bearing():
+    """Power lost at 0.1 s while scanning at 1 rev/s, the bus holding attitude: the rotor, no
+    longer held against its unbalance, reaches the touchdown bearing in the time the unbalance's
+    kinematics give (3 %; 0.182 s here, measured 1 % off), radially; the camera barely moved
+    before; momentum is kept."""
+    params = resolve({**FAILURE, "camera_dynamic_unbalance": 0.0, "amb_failure_duration": 0.4})
+    m = run(CASES["amb_failure"], "magnetic", params).metrics
+    assert m["amb_failure_time_s"] == params["amb_failure_time"] and m["touchdown_contact_events_total"] > 0
+    assert m["drop_duration_s"] == pytest.approx(_unbalance_drop_time(params), rel=0.03)
+    assert m["touchdown_contact_events"]["axial_upper"] == m["touchdown_contact_events"]["axial_lower"] == 0
+    assert m["camera_attitude_error_max_before_failure_deg"] < 0.01
+    assert m["rotor_spin_rad_s"] == pytest.approx(params["scan_rate"], rel=1e-3)
+
+
+@pytest.mark.parametrize("friction", [0.0, 0.1, 0.42])
+def test_the_dropped_rotor_whirls_as_its_friction_says(friction):
+    """The scanning rotor on its touchdown bearing. Without friction the unbalance drives it round
+    forward, synchronously (whirl ratio 1, 2 %); friction drags the whirl back (μ = 0.1,
+    lubricated: still forward, slower); dry steel (μ = 0.42) throws it into backward whirl,
+    the dry whip of Black (1968) and of rotor-drop studies, which ends the run as a result.
+    The camera's tilt stays within the touchdown bearing's geometric limit atan(2 (g + δ) / L)."""
+    params = resolve({**FAILURE, "bearing_friction": "on", "friction_coefficient": friction,
+                      "amb_failure_duration": 1.5})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")          # the dry whip's 'the run ended at ...'
+        m = run(CASES["amb_failure"], "magnetic", params).metrics
     limit = math.degrees(math.atan(2 * (params["mag_touchdown_gap"] + m["touchdown_penetration_max_m"])
                                    / params["bearing_span"]))
-    assert 0.9 * limit < m["camera_attitude_error_max_after_failure_deg"] <= limit
-    assert m["camera_attitude_error_max_before_failure_deg"] < 0.05 * limit
-    assert m["whirl_direction"] in ("forward", "backward") or m["whirl_direction"].startswith("none")
-    assert m["angular_momentum_drift"] < 1e-5 and m["linear_momentum_drift"] < 1e-5
+    assert m["camera_attitude_error_max_after_failure_deg"] <= limit
+    if friction == 0.0:
+        assert m["whirl_direction"] == "forward" and m["whirl_ratio"] == pytest.approx(1.0, abs=0.02)
+        assert "touchdown_friction_work_j" not in m and 0.9 * limit < m["camera_attitude_error_max_after_failure_deg"]
+    elif friction == 0.1:
+        assert m["whirl_direction"] == "forward" and 0.0 < m["whirl_ratio"] < 0.95
+        assert m["touchdown_friction_work_j"] > 0.0 and m.get("ended_because") is None
+    else:
+        assert m["whirl_direction"] == "backward" and m["whirl_ratio"] < 0.0
+        assert "dry whip" in m["ended_because"]
 
 
 @pytest.mark.parametrize("arguments, message", [

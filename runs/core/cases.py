@@ -136,12 +136,12 @@ CASES = {case.name: case for case in (
     _maneuver_case("scan_maneuver", "the sinusoidal 20 deg maneuver while scanning, flown by the attitude "
                    "controller, then settling", "Sec. 4.3.1 while scanning (docs/scan.md)", "sinusoidal",
                    _HOLD, "steady", auto={}),
-    # In free fall a powerless rotor at rest relative to a resting bus would not move: the spin
-    # makes it drop, since the bearing no longer supplies its centripetal and Euler accelerations.
+    # In free fall a powerless rotor does not fall: the scanning one drops because the bearing no
+    # longer supplies the centripetal force of its unbalance (docs/magnetic-bearing.md).
     Case(name="amb_failure", description="the magnetic bearing loses power (amb_failure_axes) at "
-         "amb_failure_time while the satellite spins at the free case's rate with the camera levitated "
-         "co-moving: the rotor drops onto the touchdown bearing", paper_reference="beyond the paper; "
-         "docs/magnetic-bearing.md", duration=_parameter("amb_failure_duration"),
-         quiet_from=_parameter("amb_failure_time"), spinning=True, co_moving=True, in_paper=False,
+         "amb_failure_time while the camera scans at scan_rate, the bus holding attitude: the rotor, "
+         "no longer held against its unbalance, drops onto the touchdown bearing", paper_reference="beyond the "
+         "paper; docs/magnetic-bearing.md", duration=_parameter("amb_failure_duration"),
+         quiet_from=_parameter("amb_failure_time"), drives=_HOLD, scan="steady", in_paper=False,
          connections=("magnetic",), auto={"amb_failure_axes": "all"}),
 )}
