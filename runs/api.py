@@ -233,7 +233,8 @@ def _expected_cost(case: str, connection: str, params) -> float:
 def reproduce_paper(out: Path | str = "results", workers: int | None = None, overwrite: bool = False,
                     params: Mapping | None = None, allow_unstable: bool = False, publish: Path | str | None = None,
                     command: str = "runs.api.reproduce_paper", plots: bool = True, mpi: bool = False) -> Path:
-    """Every case with every paper connection into `out`, then `out`/REPORT.md (returned).
+    """Every paper-job case with every paper connection it runs with into `out`, then
+    `out`/REPORT.md (returned).
     The runs go to `workers` processes (None: one per core; 1: this process; `mpi`: the ranks
     of an MPI job, as for sweeps), longest first, through the sweeps' pool
     (runs.sweeps.engine.run_on_pool); each writes its run folder as the serial job would. Then
@@ -241,14 +242,16 @@ def reproduce_paper(out: Path | str = "results", workers: int | None = None, ove
     same parameters are reused, so an interrupted job resumes; a folder holding another run is
     refused before anything runs unless `overwrite`. A run that fails does not stop the others;
     the first failure is raised after them. `publish`: also copy the report and its figures there."""
-    out, resolved, names = Path(out), parameters(params), paper_connections()
+    out, resolved = Path(out), parameters(params)
     cases = [case for case in CASES.values() if case.in_paper]
+    names = {case.name: [c for c in paper_connections() if case.connections is None or c in case.connections]
+             for case in cases}
     for case in cases:
-        check_runnable(names, resolved, allow_unstable, case)
+        check_runnable(names[case.name], resolved, allow_unstable, case)
     check_pointing(cases, resolved)
     pending = []
     for case in cases:
-        for connection in names:
+        for connection in names[case.name]:
             folder = outputs.run_folder(out, case.name, connection)
             if not overwrite and outputs.finished_with(folder, resolved):
                 print(f"[{case.name}/{connection}] reusing {folder}", flush=True)

@@ -46,7 +46,9 @@ def test_every_run_is_written_alike(jobs):
 
     serial, parallel = jobs
     summaries, others = (sorted(p.relative_to(job) for p in job.glob("*/*/summary.json")) for job in jobs)
-    assert len(summaries) == sum(case.in_paper for case in CASES.values()) * 3 and summaries == others
+    expected = sum(3 if case.connections is None else len(case.connections) for case in CASES.values()
+                   if case.in_paper)
+    assert len(summaries) == expected and summaries == others
     for summary in summaries:
         assert _summary(serial / summary) == _summary(parallel / summary), summary
         folder = summary.parent
@@ -66,6 +68,29 @@ def test_the_report_is_the_same_but_for_wall_times(jobs):
         return re.sub(r"^(\| \w+ \| \w+ \| [\d.]+ \| )[\d.]+ \|", r"\1 |", text, flags=re.M)
 
     serial, parallel = (without_wall_times((job / "REPORT.md").read_text()) for job in jobs)
-    assert serial == parallel and serial.count("\n| free | ") == 3
+    assert serial == parallel and serial.count("\n| free | ") == 3 + 2     # the runs, touchdown off and on
+    assert "\n| free_touchdown | magnetic | " in serial and "## Touchdown bearing in the paper's cases" in serial
     figures = sorted(p.name for p in (jobs[0] / "figures").iterdir())
     assert figures and figures == sorted(p.name for p in (jobs[1] / "figures").iterdir())
+
+
+def test_the_touchdown_section_pairs_each_case_with_its_variant():
+    """Without and with the touchdown bearing, side by side; an excursion beyond the air gap is
+    said, and so is which cases reach the touchdown bearing (runs.report.touchdown)."""
+    from runs.report import touchdown
+
+    parameters = {"mag_air_gap": 5e-4, "mag_touchdown_gap": 2.5e-4}
+    off = {"parameters": parameters, "metrics": {"camera_attitude_error_max_deg": 0.645,
+                                                 "camera_attitude_error_final_deg": 0.5,
+                                                 "bearing_excursion_max_m": 9.08e-4}}
+    on = {"parameters": parameters, "metrics": {"camera_attitude_error_max_deg": 0.206,
+                                                "camera_attitude_error_final_deg": 0.05,
+                                                "bearing_excursion_max_m": 2.74e-4,
+                                                "touchdown_contact_events_total": 19,
+                                                "touchdown_contact_force_max_n": 44213.0,
+                                                "touchdown_penetration_max_m": 3.2e-5}}
+    assert touchdown.report_lines({("free", "magnetic"): off}) == []
+    lines = touchdown.report_lines({("free", "magnetic"): off, ("free_touchdown", "magnetic"): on})
+    assert "| free | off | 0.645 | 0.5 | 0.908 beyond the air gap | – | – | – |" in lines
+    assert "| free | on | 0.206 | 0.05 | 0.274 at the touchdown bearing | 19 | 44200 | 32 |" in lines
+    assert "Reaching the touchdown bearing: free." in lines

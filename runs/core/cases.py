@@ -2,10 +2,11 @@
 paper, how the bus may move) plus an optional drive that adds loads to the satellite. The paper's
 cases (Sec. 4) use the paper's model: the Table 1 camera, centred on its axis and not turning;
 the scan cases (docs/scan.md) turn it with its unbalance; amb_failure drops the magnetic
-bearing's rotor (docs/magnetic-bearing.md)."""
+bearing's rotor, and the touchdown variants run the paper's cases with the magnetic bearing's
+touchdown bearing (docs/magnetic-bearing.md)."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Mapping
 
 from models import drives
@@ -145,3 +146,17 @@ CASES = {case.name: case for case in (
          quiet_from=_parameter("amb_failure_time"), drives=_HOLD, scan="steady", in_paper=False,
          connections=("magnetic",), auto={"amb_failure_axes": "all"}),
 )}
+
+
+def _with_touchdown(case: Case) -> Case:
+    """`case` with the magnetic bearing's touchdown bearing ('auto' meaning on; all else as
+    `case`), its own run folders: the report compares the two (docs/magnetic-bearing.md)."""
+    return replace(case, name=f"{case.name}_touchdown", description=f"{case.description}; magnetic bearing with "
+                   "its touchdown bearing", paper_reference=f"{case.paper_reference}; with the touchdown bearing, "
+                   "docs/magnetic-bearing.md", connections=("magnetic",), auto={**case.auto, "mag_touchdown": "on"})
+
+
+# the paper's cases (name -> its touchdown variant), as the report pairs them
+TOUCHDOWN_VARIANTS = {name: _with_touchdown(CASES[name]).name
+                      for name in ("free", "sinusoidal", "polynomial", "flywheel", "flywheel_spin")}
+CASES.update({variant: _with_touchdown(CASES[name]) for name, variant in TOUCHDOWN_VARIANTS.items()})
