@@ -2,10 +2,11 @@
 paper, how the bus may move) plus an optional drive that adds loads to the satellite. The paper's
 cases (Sec. 4) use the paper's model: the Table 1 camera, centred on its axis and not turning;
 the scan cases (docs/scan.md) turn it with its unbalance; amb_failure drops the magnetic
-bearing's rotor (docs/magnetic-bearing.md)."""
+bearing's rotor, and the touchdown variants run the paper's cases with the magnetic bearing's
+touchdown bearing (docs/magnetic-bearing.md)."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable, Mapping
 
 from models import drives
@@ -136,12 +137,26 @@ CASES = {case.name: case for case in (
     _maneuver_case("scan_maneuver", "the sinusoidal 20 deg maneuver while scanning, flown by the attitude "
                    "controller, then settling", "Sec. 4.3.1 while scanning (docs/scan.md)", "sinusoidal",
                    _HOLD, "steady", auto={}),
-    # In free fall a powerless rotor at rest relative to a resting bus would not move: the spin
-    # makes it drop, since the bearing no longer supplies its centripetal and Euler accelerations.
+    # In free fall a powerless rotor does not fall: the scanning one drops because the bearing no
+    # longer supplies the centripetal force of its unbalance (docs/magnetic-bearing.md).
     Case(name="amb_failure", description="the magnetic bearing loses power (amb_failure_axes) at "
-         "amb_failure_time while the satellite spins at the free case's rate with the camera levitated "
-         "co-moving: the rotor drops onto the touchdown bearing", paper_reference="beyond the paper; "
-         "docs/magnetic-bearing.md", duration=_parameter("amb_failure_duration"),
-         quiet_from=_parameter("amb_failure_time"), spinning=True, co_moving=True, in_paper=False,
+         "amb_failure_time while the camera scans at scan_rate, the bus holding attitude: the rotor, "
+         "no longer held against its unbalance, drops onto the touchdown bearing", paper_reference="beyond the "
+         "paper; docs/magnetic-bearing.md", duration=_parameter("amb_failure_duration"),
+         quiet_from=_parameter("amb_failure_time"), drives=_HOLD, scan="steady", in_paper=False,
          connections=("magnetic",), auto={"amb_failure_axes": "all"}),
 )}
+
+
+def _with_touchdown(case: Case) -> Case:
+    """`case` with the magnetic bearing's touchdown bearing ('auto' meaning on; all else as
+    `case`), its own run folders: the report compares the two (docs/magnetic-bearing.md)."""
+    return replace(case, name=f"{case.name}_touchdown", description=f"{case.description}; magnetic bearing with "
+                   "its touchdown bearing", paper_reference=f"{case.paper_reference}; with the touchdown bearing, "
+                   "docs/magnetic-bearing.md", connections=("magnetic",), auto={**case.auto, "mag_touchdown": "on"})
+
+
+# the paper's cases (name -> its touchdown variant), as the report pairs them
+TOUCHDOWN_VARIANTS = {name: _with_touchdown(CASES[name]).name
+                      for name in ("free", "sinusoidal", "polynomial", "flywheel", "flywheel_spin")}
+CASES.update({variant: _with_touchdown(CASES[name]) for name, variant in TOUCHDOWN_VARIANTS.items()})
