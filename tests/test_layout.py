@@ -40,7 +40,7 @@ def test_physics_imports_without_exudyn():
     code = ("import sys; sys.modules['exudyn'] = None\n"
             "import models.parameters, models.geometry, models.momentum, models.maneuvers, joints.magnetic, "
             "joints.amb, joints.clearance, models.hooks, runs.analysis.pointing, runs.analysis.spectra, "
-            "runs.analysis.stability\n")
+            "runs.analysis.stability, runs.analysis.campbell\n")
     result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
 

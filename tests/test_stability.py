@@ -123,7 +123,13 @@ def test_stability_command_writes_its_review(tmp_path):
         assert report["controllers"][kind]["poles"]
         study = report["zone_a_study"][kind]["zone_a_kd_factor"]
         assert all(study[loop]["best"]["zone"] == "A" for loop in amb.LOOPS)
-    for name in ("sensitivity.png", "poles.png", "zone_study.png"):
+    diagram = report["campbell"]
+    assert diagram["scan_rate_hz"][0] == 0 and diagram["scan_rate_hz"][-1] > 4      # the scan studies go to 4 rev/s
+    tilt = diagram["modes"]
+    assert tilt["tilt_forward"]["frequency_hz"][-1] > tilt["tilt_forward"]["frequency_hz"][0]    # gyroscopic split
+    assert tilt["tilt_backward"]["frequency_hz"][-1] < tilt["tilt_backward"]["frequency_hz"][0]
+    assert any(c["mode"] == "tilt_backward" and c["order"] == 1 for c in diagram["critical_speeds"])
+    for name in ("sensitivity.png", "poles.png", "zone_study.png", "campbell.png"):
         assert (tmp_path / "stability" / "plots" / name).stat().st_size > 10_000
     again = runs("stability", "--out", str(tmp_path))
     assert again.returncode == 2 and "--overwrite" in again.stderr

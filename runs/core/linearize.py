@@ -15,6 +15,20 @@ Exudyn's own linearisation of the closed-loop built-in PD (tests/test_stability.
 The free-floating satellite's rigid motions (and the camera's spin about the bearing axis)
 have neither stiffness nor a sensed displacement: they are removed by a mass-orthogonal
 projection, which leaves the loops' input-output behaviour exactly as it is.
+
+About a spinning camera (the Campbell diagram) ComputeLinearizedSystem does not apply: it
+linearises in the Euler parameters at one instant, whose reference moves (p'' != 0 in a steady
+spin) and whose tangent turns with the spin, so its frozen M, K, D give wrong whirl frequencies
+(a rigid rotor on isotropic springs: 1.22 and 2.49 Hz instead of 1.49 and 3.40 Hz). The
+linearisation about the spin (spinning_state_matrix) is instead a central-difference one of the
+assembled model's accelerations in physical coordinates: every coordinate as it is, except each
+Euler-parameter node's rotation, which is perturbed by a global rotation vector δθ (R = exp(δθ×)
+R_ref) and its angular velocity by δω. The accelerations come from Exudyn's mass matrix and
+ODE2 right-hand side with the Euler-parameter constraints pᵀp = 1 at acceleration level; the
+kinematics δθ' = δω + ω_ref × δθ closes the state matrix. A steady spin about the camera's
+symmetry axis is an equilibrium of these coordinates (the whole linear system is invariant under
+the spin), so the eigenvalues are the whirl frequencies; at rest they equal the poles of
+plant() (tests/test_campbell.py).
 """
 from __future__ import annotations
 
@@ -32,6 +46,10 @@ from runs.core.cases import CASES
 REST = dataclasses.replace(CASES["free"], name="rest", description="satellite and camera at rest",
                            spinning=False, co_moving=False, auto={"mag_touchdown": "off", "amb_failure_axes": "none"})
 FINITE_DIFFERENCE = 1e-6     # step along a nullspace direction (m, or Euler parameter)
+# the satellite with its camera spinning at scan_rate, balanced, bus at rest (runs.core.cases:
+# 'steady' scan; the scan motor's torque and the Python step hooks are not part of the linearisation)
+SPINNING = dataclasses.replace(REST, name="spinning", description="camera spinning steadily, balanced, bus at rest",
+                               scan="steady")
 
 
 @dataclass(frozen=True)
@@ -111,10 +129,172 @@ def closed_loop_matrices(params):
     """(M, K, D) of Exudyn's linearisation of the paper's continuous PD as built-in connectors
     (the closed loop Exudyn itself assembles), in the same reduced coordinates as plant(): the
     reference the plant and its controller are checked against."""
-    closed = {**open_loop_parameters(params), **{name: params[name] for name in
-                                                   ("mag_kp_radial", "mag_kd_radial", "mag_kp_axial", "mag_kd_axial")}}
-    mass, stiffness, damping, _, _ = linearized(closed)
+    mass, stiffness, damping, _, _ = linearized(closed_loop_parameters(params))
     open_mass, open_stiffness, _, nullspace, model = linearized(open_loop_parameters(params))
     sensing = sensing_matrix(model, nullspace)
     _, t = _rigid_basis(open_stiffness, sensing, open_mass)
     return t.T @ mass @ t, t.T @ stiffness @ t, t.T @ damping @ t
+
+
+def closed_loop_parameters(params) -> dict:
+    """`params` for the paper's continuous PD as built-in connectors (the closed loop)."""
+    return {**open_loop_parameters(params), **{name: params[name] for name in
+                                                ("mag_kp_radial", "mag_kd_radial", "mag_kp_axial", "mag_kd_axial")}}
+
+
+class PhysicalCoordinates:
+    """The model's ODE2 coordinates as physical perturbations about its initial state: every
+    coordinate as it is, except the rotation of each Euler-parameter node, which is a global
+    rotation vector δθ (R = exp(δθ×) R_ref) with the global angular velocity ω_ref + δω."""
+
+    def __init__(self, mbs):
+        import exudyn as exu
+
+        data = mbs.systemData
+        self.reference = np.array(data.GetODE2Coordinates(exu.ConfigurationType.Reference))
+        self.initial = np.array(data.GetODE2Coordinates(exu.ConfigurationType.Initial))
+        self.initial_rate = np.array(data.GetODE2Coordinates_t(exu.ConfigurationType.Initial))
+        self.rotations = []       # the Euler-parameter coordinates of each rigid node
+        for node in range(data.NumberOfNodes()):
+            kind = str(mbs.GetNode(node)["nodeType"])
+            if "RigidBody" in kind and "EP" in kind:
+                self.rotations.append(list(data.GetNodeLTGODE2(node))[3:7])
+        parameters = {i for indices in self.rotations for i in indices}
+        self.plain = [i for i in range(len(self.reference)) if i not in parameters]
+        self.size = len(self.plain) + 3 * len(self.rotations)
+
+    def euler_parameters(self, indices, q) -> np.ndarray:
+        return self.reference[indices] + q[indices]
+
+    def reference_angular_velocity(self, indices) -> np.ndarray:
+        import exudyn.rigidBodyUtilities as rbu
+
+        p = self.euler_parameters(indices, self.initial)
+        return np.asarray(rbu.EulerParameters2G(p)) @ self.initial_rate[indices]     # ω = G(p) p'
+
+    def coordinates(self, dz, dv) -> tuple[np.ndarray, np.ndarray]:
+        """(q, q') of the perturbation (δz, δz') (rotations: δθ, δω)."""
+        import exudyn.rigidBodyUtilities as rbu
+
+        q, rate, k = self.initial.copy(), self.initial_rate.copy(), len(self.plain)
+        q[self.plain] += dz[:k]
+        rate[self.plain] += dv[:k]
+        for j, indices in enumerate(self.rotations):
+            p0 = self.euler_parameters(indices, self.initial)
+            turned = (np.asarray(rbu.RotationVector2RotationMatrix(dz[k + 3 * j:k + 3 * j + 3]))
+                      @ np.asarray(rbu.EulerParameters2RotationMatrix(p0)))
+            p = np.asarray(rbu.RotationMatrix2EulerParameters(turned))
+            p = p if p @ p0 >= 0.0 else -p
+            q[indices] = p - self.reference[indices]
+            omega = self.reference_angular_velocity(indices) + dv[k + 3 * j:k + 3 * j + 3]
+            rate[indices] = np.asarray(rbu.AngularVelocity2EulerParameters_t(omega, p))
+        return q, rate
+
+    def transport(self) -> np.ndarray:
+        """W in δz' = δv + W δz: ω_ref × δθ for each rotation, 0 elsewhere."""
+        w, k = np.zeros((self.size, self.size)), len(self.plain)
+        for j, indices in enumerate(self.rotations):
+            x, y, z = self.reference_angular_velocity(indices)
+            w[k + 3 * j:k + 3 * j + 3, k + 3 * j:k + 3 * j + 3] = [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]]
+        return w
+
+
+def _accelerations(mbs, solver, coordinates: PhysicalCoordinates, q, rate) -> np.ndarray:
+    """The physical accelerations (plain q'', global angular accelerations) at (q, q'): Exudyn's
+    mass matrix and ODE2 right-hand side, with the constraints pᵀp = 1 at acceleration level,
+    pᵀp'' = -p'ᵀp' (G(p) p'' is the angular acceleration: G(p') p' = 0)."""
+    import exudyn as exu
+    import exudyn.rigidBodyUtilities as rbu
+
+    current = exu.ConfigurationType.Current
+    mbs.systemData.SetODE2Coordinates(list(q), current)
+    mbs.systemData.SetODE2Coordinates_t(list(rate), current)
+    n = len(q)
+    solver.ComputeMassMatrix(mbs)
+    mass = np.array(solver.GetSystemMassMatrix())[:n, :n]
+    solver.ComputeODE2RHS(mbs)
+    force = np.array(solver.GetSystemResidual())[:n]
+    m = len(coordinates.rotations)
+    constraint, curvature = np.zeros((m, n)), np.zeros(m)
+    for j, indices in enumerate(coordinates.rotations):
+        constraint[j, indices] = 2.0 * coordinates.euler_parameters(indices, q)
+        curvature[j] = -2.0 * rate[indices] @ rate[indices]
+    system = np.block([[mass, constraint.T], [constraint, np.zeros((m, m))]])
+    second = np.linalg.solve(system, np.concatenate([force, curvature]))[:n]
+    out = [second[coordinates.plain]]
+    for indices in coordinates.rotations:
+        out.append(np.asarray(rbu.EulerParameters2G(coordinates.euler_parameters(indices, q))) @ second[indices])
+    return np.concatenate(out)
+
+
+@dataclass(frozen=True)
+class SpinningLinearisation:
+    """x' = A x about the steady spin, x = [δz, δv] in PhysicalCoordinates; C: the sensed
+    displacement of each axis (amb.AXES) per δz; `residual`: the largest acceleration at the
+    operating point (an equilibrium: ~0)."""
+    state: np.ndarray
+    sensing: np.ndarray
+    residual: float
+
+
+def state_matrix(mbs, settings) -> tuple[np.ndarray, PhysicalCoordinates, float]:
+    """(A, coordinates, residual) of the assembled `mbs` about its initial state, x' = A x with
+    x = [δz, δv] in PhysicalCoordinates (module docstring); `residual`: the largest physical
+    acceleration at the initial state (0 at an equilibrium of these coordinates)."""
+    import exudyn as exu
+
+    settings.staticSolver.verboseMode = 0          # no banner, no files: only the solver's evaluations
+    settings.solution.file.write = False
+    settings.solution.sensors.active = False
+    solver = exu.MainSolverStatic()
+    solver.InitializeSolver(mbs, settings)
+    coordinates = PhysicalCoordinates(mbs)
+    if solver.GetAEsize() != len(coordinates.rotations):
+        raise RuntimeError("the spinning linearisation handles only the Euler-parameter constraints")
+    size = coordinates.size
+    state = np.zeros((2 * size, 2 * size))
+    state[:size, :size] = coordinates.transport()
+    state[:size, size:] = np.eye(size)
+    zero = np.zeros(size)
+    residual = float(np.abs(_accelerations(mbs, solver, coordinates, *coordinates.coordinates(zero, zero))).max())
+    for column in range(2 * size):
+        step = np.zeros(2 * size)
+        step[column] = FINITE_DIFFERENCE
+        plus = _accelerations(mbs, solver, coordinates, *coordinates.coordinates(step[:size], step[size:]))
+        minus = _accelerations(mbs, solver, coordinates, *coordinates.coordinates(-step[:size], -step[size:]))
+        state[size:, column] = (plus - minus) / (2.0 * FINITE_DIFFERENCE)
+    return state, coordinates, residual
+
+
+def spinning_state_matrix(params, scan_rate: float, closed: bool = True) -> SpinningLinearisation:
+    """The satellite with its balanced camera spinning at `scan_rate` [rad/s] relative to the
+    resting bus, with the bearings' continuous PD (`closed`) or without gains, linearised by
+    central differences of Exudyn's accelerations (state_matrix)."""
+    from runs.core.simulate import assemble, solver_settings
+
+    chosen = closed_loop_parameters(params) if closed else open_loop_parameters(params)
+    chosen = {**chosen, "scan_rate": scan_rate, "camera_static_unbalance": 0.0, "camera_dynamic_unbalance": 0.0}
+    model = assemble(SPINNING, "magnetic", chosen)
+    state, coordinates, residual = state_matrix(model.mbs, solver_settings(chosen, 1.0))
+    return SpinningLinearisation(state=state, sensing=_physical_sensing(model, coordinates), residual=residual)
+
+
+def _physical_sensing(model, coordinates: PhysicalCoordinates) -> np.ndarray:
+    """C per physical coordinate: the connectors' DisplacementLocal by central differences."""
+    import exudyn as exu
+
+    mbs = model.mbs
+    connectors = [mbs.GetSensor(model.sensors[f"bearing_{name}_offset"])["objectNumber"] for name in amb.LOOPS]
+    components = ((0, 0), (0, 1), (1, 0), (1, 1), (2, 2))
+    current = exu.ConfigurationType.Current
+
+    def sensed(dz):
+        q, _ = coordinates.coordinates(dz, np.zeros(coordinates.size))
+        mbs.systemData.SetODE2Coordinates(list(q), current)
+        out = [mbs.GetObjectOutput(c, exu.OutputVariableType.DisplacementLocal) for c in connectors]
+        return np.array([out[c][k] for c, k in components])
+
+    columns = []
+    for row in np.eye(coordinates.size):
+        columns.append((sensed(FINITE_DIFFERENCE * row) - sensed(-FINITE_DIFFERENCE * row)) / (2 * FINITE_DIFFERENCE))
+    return np.array(columns).T

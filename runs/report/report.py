@@ -10,7 +10,7 @@ from pathlib import Path
 from models.paper_results import COLLISION_WINDOW_S, PAPER_RESULTS, POLYNOMIAL_COLLISIONS_FIRST_20_S
 from models.parameters import PARAMETERS
 from runs.analysis.metrics import contact_episodes
-from runs.report import plots, pointing_report, scan, studies
+from runs.report import plots, pointing_report, scan, stability, studies
 from runs.core.cases import CASES
 from runs.core.outputs import load_sensor, move_into_place, run_folder
 
@@ -201,6 +201,7 @@ def build(out: Path, params, command: str) -> Path:
     lines += pointing_report.pointing_lines(summaries, ensembles, out, figures, params)
     lines += pointing_report.ensemble_lines(ensembles, out, figures)
     lines += studies.report_lines(out, figures)
+    lines += stability.report_lines(out, figures)
     lines += scan.report_lines(summaries, out, figures, params)
     lines += ["## Runs", "", "| case | connection | simulated [s] | wall [s] | steps | camera error max [deg] |",
               "|---|---|---|---|---|---|"]

@@ -1,7 +1,9 @@
 """`python -m runs stability`: the magnetic bearing's linear stability review written to
 <out>/stability/ (stability.json and plots/): closed-loop poles, per loop the sensitivity peak,
-ISO 14839-3 zone and margins for the continuous and the digital controller, and a small gain
-study for zone A (runs.analysis.stability on the plant of runs.core.linearize)."""
+ISO 14839-3 zone and margins for the continuous and the digital controller, a small gain
+study for zone A (runs.analysis.stability on the plant of runs.core.linearize), and the
+Campbell diagram of the camera's bearing modes over the scan rate (runs.analysis.campbell on
+runs.core.linearize.spinning_state_matrix); and the report's section made from it."""
 from __future__ import annotations
 
 import json
@@ -16,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402  (backend first: runs on machines 
 import numpy as np  # noqa: E402
 
 from joints import amb  # noqa: E402
-from runs.analysis import stability  # noqa: E402
+from runs.analysis import campbell, stability  # noqa: E402
 from runs.analysis.stability import ZONE_LIMITS  # noqa: E402
 from runs.core import outputs  # noqa: E402
 from runs.report.plots import save  # noqa: E402
@@ -29,8 +31,15 @@ STUDY_POINTS = 1500          # frequencies per response in the study (each peak 
 RELEVANT = ("mag_sign", "mag_ks_radial", "mag_ki_radial", "mag_kp_radial", "mag_kd_radial", "mag_ks_axial",
             "mag_ki_axial", "mag_kp_axial", "mag_kd_axial", "mag_sample_rate", "mag_delay_samples",
             "mag_amplifier_bandwidth_hz", "mag_integral_radial", "mag_integral_axial", "panel_model")
-LATER = ("left for later: the Campbell diagram of the camera-on-bearing modes versus scan rate, and unbalance "
-         "rejection at the scan frequency, need the rotating scan, which is not on main yet")
+# the Campbell diagram's scan rates [rev/s]: 0 to beyond the scan studies' 0.5-4 rev/s
+CAMPBELL_REV_S = tuple(float(f) for f in np.round(np.arange(0.0, 6.0 + 1e-9, 0.1), 3))
+CAMPBELL_ORDERS = (1, 2)     # the harmonics of the scan frequency whose crossings are critical speeds
+CAMPBELL_SEARCH_REV_S = 20.0  # beyond the diagram, the unbalance-excited critical speed is searched up to here
+CAMPBELL_METHOD = ("central differences of Exudyn's accelerations of the assembled satellite (mass matrix, ODE2 "
+                   "right-hand side, Euler-parameter constraints) in physical coordinates (rotations as global "
+                   "rotation vectors) about the balanced camera spinning steadily on the continuous PD bearings, bus "
+                   "at rest (runs.core.linearize.spinning_state_matrix); ComputeLinearizedSystem's frozen "
+                   "Euler-parameter linearisation misses the whirl kinematics")
 
 
 def _jsonable(value):
@@ -100,8 +109,58 @@ def analyse(params) -> dict:
             "loops": stability.loop_report(plant, controller, sampled[kind])}
     report["zone_a_study"] = {"kp_factors": STUDY_KP_FACTORS, "kd_factors": STUDY_KD_FACTORS,
                               **zone_study(plant, controllers, sampled)}
-    report["left_for_later"] = LATER
+    report["campbell"] = campbell_diagram(params)
     return _jsonable(report), plant, controllers, sampled
+
+
+def campbell_diagram(params) -> dict:
+    """The bearing modes' frequency and damping at each scan rate of CAMPBELL_REV_S (the sign of
+    scan_rate gives the direction), and their crossings with the 1x and 2x scan frequency."""
+    from runs.core.linearize import spinning_state_matrix
+
+    direction = math.copysign(1.0, params["scan_rate"])
+    rates = [direction * 2.0 * math.pi * f for f in CAMPBELL_REV_S]
+    modes = {name: {"frequency_hz": [], "damping_ratio": []} for name in campbell.NAMES}
+    residual = 0.0
+    for rate in rates:
+        linear = spinning_state_matrix(params, rate)
+        residual = max(residual, linear.residual)
+        for name, mode in campbell.bearing_modes(linear.state, linear.sensing, rate).items():
+            modes[name]["frequency_hz"].append(mode["frequency_hz"])
+            modes[name]["damping_ratio"].append(mode["damping_ratio"])
+    critical = [{"mode": name, "order": order, "scan_rate_rad_s": direction * at,
+                 "scan_rate_hz": at / (2.0 * math.pi), "excited_by_unbalance": order == 1 and name.endswith("forward")}
+                for name, values in modes.items() for order in CAMPBELL_ORDERS
+                for at in campbell.crossings(np.abs(rates), values["frequency_hz"], order)]
+    return {"method": CAMPBELL_METHOD, "controller": "continuous (the paper's PD)",
+            "scan_rate_rad_s": rates, "scan_rate_hz": list(CAMPBELL_REV_S), "modes": modes,
+            "critical_speeds": sorted(critical, key=lambda c: c["scan_rate_hz"]),
+            "tilt_forward_critical_speed_hz": _forward_tilt_critical(params, rates, modes),
+            "operating_point_acceleration_max": residual}
+
+
+def _forward_tilt_critical(params, rates, modes) -> float | None:
+    """The scan rate [rev/s] at which the forward tilt whirl meets 1x the scan frequency, the
+    critical speed the unbalance excites: from the diagram, or searched beyond it up to
+    CAMPBELL_SEARCH_REV_S (root of f(Ω) - Ω/2π on the linearisation); None if there is none."""
+    import scipy.optimize
+
+    from runs.core.linearize import spinning_state_matrix
+
+    found = campbell.crossings(np.abs(rates), modes["tilt_forward"]["frequency_hz"], 1)
+    if found:
+        return found[0] / (2.0 * math.pi)
+    direction = math.copysign(1.0, params["scan_rate"])
+
+    def gap(rev_s):
+        rate = direction * 2.0 * math.pi * rev_s
+        linear = spinning_state_matrix(params, rate)
+        return campbell.bearing_modes(linear.state, linear.sensing, rate)["tilt_forward"]["frequency_hz"] - rev_s
+
+    low, high = CAMPBELL_REV_S[-1], CAMPBELL_SEARCH_REV_S
+    if gap(high) > 0.0:
+        return None
+    return float(scipy.optimize.brentq(gap, low, high, xtol=1e-3))
 
 
 ZONE_COLORS = ("tab:green", "tab:olive", "tab:red")
@@ -165,6 +224,43 @@ def plot_zone_study(report, path: Path) -> Path:
                           "Gains for ISO 14839-3 zone A (peak < 3): radial and axial gains scaled alike", path)
 
 
+CAMPBELL_STYLE = {"tilt": "tab:blue", "radial": "tab:red", "axial": "tab:green"}
+
+
+def plot_campbell(report, path: Path) -> Path:
+    """Frequency and damping of the bearing modes over the scan rate, the 1x and 2x lines and
+    the critical speeds."""
+    data = report["campbell"]
+    hz = np.asarray(data["scan_rate_hz"])
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), constrained_layout=True)
+    for name, values in data["modes"].items():
+        kind = name.split("_")[0]
+        style = "--" if name.endswith("backward") else "-"
+        label = name.replace("_", " ") + (" whirl" if kind != "axial" else "")
+        axes[0].plot(hz, values["frequency_hz"], style, color=CAMPBELL_STYLE[kind], label=label)
+        axes[1].plot(hz, values["damping_ratio"], style, color=CAMPBELL_STYLE[kind], label=label)
+    for order, style in zip(CAMPBELL_ORDERS, (":", "-."), strict=True):
+        axes[0].plot(hz, order * hz, style, color="k", lw=0.9, label=f"{order}x scan frequency")
+    for point in data["critical_speeds"]:
+        frequency = point["order"] * point["scan_rate_hz"]
+        axes[0].plot(point["scan_rate_hz"], frequency, "o", mfc="none", color="k", ms=7)
+        axes[0].annotate(f"{point['scan_rate_hz']:.2f}", (point["scan_rate_hz"], frequency), textcoords="offset points",
+                         xytext=(4, -11), fontsize=7)
+    axes[0].set_yscale("log")
+    axes[0].set_ylim(1.0, 100.0)
+    axes[0].set_ylabel("natural frequency [Hz]")
+    axes[1].set_yscale("log")
+    axes[1].set_ylabel("damping ratio ζ")
+    for ax in axes:
+        ax.set_xlabel("scan rate [rev/s]")
+        ax.set_xlim(hz[0], hz[-1])
+        ax.grid(alpha=0.3, which="both")
+    axes[0].legend(fontsize=7, loc="lower right")
+    fig.suptitle("Campbell diagram: the camera's modes on its magnetic bearings (continuous PD), circles: critical "
+                 "speeds")
+    return save(fig, path)
+
+
 def _finish_panels(fig, axes, ylabel: str, legend_size: int, title: str, path: Path) -> Path:
     """A row of panels sharing their y axis: its label and the legend on the first, the title."""
     axes[0].set_ylabel(ylabel)
@@ -185,6 +281,7 @@ def write(out: Path, params, overwrite: bool = False) -> Path:
         plot_sensitivity(plant, controllers, sampled, staging / "plots" / "sensitivity.png")
         plot_poles(report, staging / "plots" / "poles.png")
         plot_zone_study(report, staging / "plots" / "zone_study.png")
+        plot_campbell(report, staging / "plots" / "campbell.png")
     return folder / "stability.json"
 
 
@@ -201,4 +298,57 @@ def summary_lines(report) -> list[str]:
                          f"  GM {'inf' if gm is None else f'{gm:.1f}'} dB"
                          f"{'' if lower is None else f' / {lower:.2f} dB'}"
                          f"  PM {'n/a' if pm is None else f'{pm:.2f}'} deg")
-    return lines
+    return lines + campbell_lines(report["campbell"])
+
+
+def campbell_lines(data) -> list[str]:
+    """The critical speeds, one line each."""
+    forward = data["tilt_forward_critical_speed_hz"]
+    lines = ["campbell   forward tilt whirl (excited by the unbalance) meets 1x the scan frequency at "
+             + (f"{forward:.3g} rev/s" if forward is not None else f"no rate up to {CAMPBELL_SEARCH_REV_S:g} rev/s")]
+    return lines + [f"campbell   {c['mode'].replace('_', ' ')} meets {c['order']}x the scan frequency at "
+            f"{c['scan_rate_hz']:.3g} rev/s ({abs(c['scan_rate_rad_s']):.3g} rad/s)"
+            f"{', excited by the unbalance' if c['excited_by_unbalance'] else ''}" for c in data["critical_speeds"]]
+
+
+def report_lines(out: Path, figures: Path) -> list[str]:
+    """The report's "Magnetic bearing: stability" section from <out>/stability/ (none without
+    it): per controller and loop the ISO 14839-3 zone and margins, and the Campbell diagram's
+    critical speeds, with its figure copied to `figures`."""
+    path = Path(out) / FOLDER / "stability.json"
+    if not path.exists():
+        return []
+    report = json.loads(path.read_text())
+    lines = ["## Magnetic bearing: stability", "",
+             "`python -m runs stability` (docs/magnetic-bearing.md): the bearing's loops around Exudyn's linearised "
+             "satellite, ISO 14839-3 zones by the peak sensitivity (A < 3, B < 4, C < 5).", "",
+             "| controller | loop | zone | S peak | at [Hz] | gain margin [dB] | phase margin [deg] |",
+             "|---|---|---|---|---|---|---|"]
+    for kind, entry in report["controllers"].items():
+        for loop, values in entry["loops"].items():
+            gm, pm = values["gain_margin_db"], values["phase_margin_deg"]
+            lines.append(f"| {kind} | {loop} | {values['zone']} | {values['sensitivity_peak']:.3g} | "
+                         f"{values['sensitivity_peak_frequency_hz']:.3g} | {'∞' if gm is None else f'{gm:.1f}'} | "
+                         f"{'n/a' if pm is None else f'{pm:.2g}'} |")
+    data = report["campbell"]
+    modes, hz = data["modes"], data["scan_rate_hz"]
+    at = {f: hz.index(f) for f in (0.0, 1.0, 4.0) if f in hz}
+    backward, forward = modes["tilt_backward"]["frequency_hz"], modes["tilt_forward"]["frequency_hz"]
+    split = ", ".join(f"{backward[k]:.3g} / {forward[k]:.3g} Hz at {f:g} rev/s" for f, k in at.items())
+    lines += ["", "Campbell diagram (continuous PD; the balanced camera spinning steadily on its bearings, linearised "
+              "about the spin): the camera's tilt whirl splits under its gyroscopic moment, backward / forward "
+              f"{split}; the radial translation ({modes['radial_forward']['frequency_hz'][0]:.3g} Hz) and the axial "
+              f"mode ({modes['axial']['frequency_hz'][0]:.3g} Hz) hardly move.", ""]
+    lines += [f"- {c['mode'].replace('_', ' ')} whirl meets {c['order']}x the scan frequency at "
+              f"{c['scan_rate_hz']:.3g} rev/s" for c in data["critical_speeds"]]
+    forward = data["tilt_forward_critical_speed_hz"]
+    lines.append("- the forward tilt whirl, the one the unbalance excites, meets 1x the scan frequency "
+                 + (f"at {forward:.3g} rev/s." if forward is not None else f"nowhere up to {CAMPBELL_SEARCH_REV_S:g} "
+                                                                            "rev/s."))
+    figure = Path(out) / FOLDER / "plots" / "campbell.png"
+    if figure.exists():
+        figures.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(figure, figures / "stability_campbell.png")
+        lines += ["", f"![Campbell diagram]({figures.name}/stability_campbell.png)", "",
+                  "Campbell diagram of the camera's bearing modes.", ""]
+    return lines + [""]
