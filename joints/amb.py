@@ -60,12 +60,58 @@ def pair_law(ks: float, ki: float, g0: float) -> PairLaw:
     return PairLaw(k=ki * g0**2 / (2.0 * i0), i0=i0, g0=g0)
 
 
+# --- unbalance rejection: the generalized notch --------------------------------------------
+
+def notch_matrices(rate: float, width: float, gain: complex) -> tuple[np.ndarray, np.ndarray]:
+    """(A_n, B_n) of one axis's generalized notch (Herzog, Bühler, Gähler, Larsonneur, IEEE
+    TCST 4(5), 1996): the controller acts on e = y - w, where w, the synchronous estimate, obeys
+    w'' + Ω² w = ε (Re(T) e' - Im(T) Ω e), i.e. w = ε (Re(T) s - Im(T) Ω)/(s² + Ω²) e. With the
+    loop's sensitivity S at jΩ the estimate's poles are jΩ - (ε/2) S T: T = 1/S (`gain`) makes
+    them converge at ε/2 whatever S, where a plain notch (T = 1) turns unstable once Re S < 0
+    (the physical sign's S ≈ -k_s/(k_i K_P - k_s) at low frequency). In states (w, w') with
+    inputs (y, y'): (w, w')' = A_n (w, w') + B_n (y, y')."""
+    a, b = width * gain.real, -width * gain.imag * rate
+    return (np.array([[0.0, 1.0], [-rate * rate - b, -a]]), np.array([[0.0, 0.0], [b, a]]))
+
+
+class SynchronousNotch:
+    """The generalized notch of several axes (notch_matrices), advanced over a step with its
+    inputs held (zero-order hold, exact: the matrix exponential, cached per step length);
+    `estimate` is (w, w') of every axis."""
+
+    def __init__(self, rate: float, width: float, gains):
+        self.matrices = [notch_matrices(rate, width, g) for g in gains]
+        self.state = [np.zeros(2) for _ in gains]
+        self._steps: dict = {}
+
+    def _discrete(self, axis: int, step: float):
+        import scipy.linalg     # here: the parameter checks import this module, and `runs list` loads no scipy
+
+        key = (axis, round(step, 15))
+        if key not in self._steps:
+            a, b = self.matrices[axis]
+            augmented = scipy.linalg.expm(np.block([[a, b], [np.zeros((2, 4))]]) * step)
+            self._steps[key] = (augmented[:2, :2], augmented[:2, 2:])
+        return self._steps[key]
+
+    def advance(self, step: float, displacements, rates) -> None:
+        """Over `step` [s] with the sensed displacements and their rates held."""
+        for axis, (y, v) in enumerate(zip(displacements, rates, strict=True)):
+            phi, gamma = self._discrete(axis, step)
+            self.state[axis] = phi @ self.state[axis] + gamma @ np.array([y, v])
+
+    def estimate(self) -> tuple[list, list]:
+        return [float(x[0]) for x in self.state], [float(x[1]) for x in self.state]
+
+
 # --- digital controller --------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class DigitalSettings:
     """Per axis gains (A/m, A s/m, A/(m s)) and current limit [A]; period [s]; delay in
-    samples; amplifier bandwidth [rad/s] (first-order lag); sensor noise rms [m] and seed."""
+    samples; amplifier bandwidth [rad/s] (first-order lag); sensor noise rms [m] and seed;
+    `notch`: (Ω [rad/s], ε [rad/s], T per axis, 0 where an axis has none) of the unbalance
+    rejection (SynchronousNotch on the sensed displacement before the PD), or None."""
     kp: tuple
     kd: tuple
     integral: tuple
@@ -75,6 +121,7 @@ class DigitalSettings:
     amplifier_rate: float
     noise: float = 0.0
     seed: int = 0
+    notch: tuple | None = None
 
 
 def amplifier_response(current: float, command: float, rate_times_step: float) -> tuple[float, float]:
@@ -93,7 +140,9 @@ class DigitalController:
     difference quotient (not a velocity: a sensor on the stator measures the displacement in
     the housing frame only), with a zero-order hold of each command over a sample, a
     computation delay of `delay` samples, seeded Gaussian sensor noise, a symmetric current
-    limit (saturation) and a first-order current amplifier. Sample k at t_k = k T:
+    limit (saturation) and a first-order current amplifier; with a notch (settings.notch) the
+    PD acts on y_k - w_k, w_k the synchronous estimate from the samples before (its input y_k
+    and the difference quotient, held over a sample). Sample k at t_k = k T:
 
         y_k = x(t_k) + n_k,  c_k = K_P y_k + K_D (y_k - y_(k-1))/T + K_I T Σ_(j<=k) y_j,
         u = clip(c_(k-d), ±limit) held on [t_k, t_(k+1)),  i' = a (u - i).
@@ -110,7 +159,11 @@ class DigitalController:
         # than its minimum to close the rest
         self.tolerance = 1e-3 * settings.period
         self.index = 0                                  # the next sample
-        self.previous: list | None = None               # the last measurement
+        self.previous: list | None = None               # the last measurement (less the notch's estimate)
+        self.notch, self.raw = None, None               # the notch and its last input
+        if settings.notch is not None:
+            rate, width, gains = settings.notch
+            self.notch = SynchronousNotch(rate, width, gains)
         self.integral = [0.0] * n_axes
         self.pending = deque([[0.0] * n_axes for _ in range(settings.delay)])
         self.command = [0.0] * n_axes                   # held, saturated
@@ -137,6 +190,12 @@ class DigitalController:
         s, n = self.settings, self.n
         noise = self._noise_sample() if s.noise > 0.0 else [0.0] * n
         y = [m + e for m, e in zip(measured, noise, strict=True)]
+        if self.notch is not None:
+            raw = self.raw if self.raw is not None else y
+            estimate = self.notch.estimate()[0]
+            self.notch.advance(s.period, y, [(a - b) / s.period for a, b in zip(y, raw, strict=True)])
+            self.raw = y
+            y = [a - w for a, w in zip(y, estimate, strict=True)]
         previous = self.previous if self.previous is not None else y
         commands = []
         for j in range(n):

@@ -141,10 +141,28 @@ def failing_loops(params) -> tuple:
     return amb.LOOPS if choice == "all" else (choice,) if choice in amb.LOOPS else ()
 
 
+def notch_on(params) -> bool:
+    """Whether the radial controllers reject the unbalance ('auto' outside a case: no)."""
+    return params["mag_unbalance_rejection"] == "notch"
+
+
 def extended(params) -> bool:
     """Whether anything beyond the paper's linear continuous PD is in the model."""
     return (params["mag_model"] != "linear" or params["mag_controller"] != "continuous" or touchdown_on(params)
-            or bool(failing_loops(params)))
+            or bool(failing_loops(params)) or notch_on(params))
+
+
+def notch_settings(params) -> tuple:
+    """(Ω, ε, T per axis of amb.AXES) of the unbalance rejection (joints.amb.notch_matrices): the
+    notch at |scan_rate| with T = 1/S(jΩ) on the radial axes (0: none on the axial one), S the
+    single-axis sensitivity of the continuous PD carrying half the camera (amb.axis_sensitivity;
+    at the scan frequency, far below the bearing modes and the sample rate, it is the
+    quasi-static ratio of the passive to the closed-loop stiffness, which the digital loop shares)."""
+    law, rate = radial_law(params), abs(params["scan_rate"])
+    sensitivity = complex(amb.axis_sensitivity(rate, 0.5 * params["camera_mass"], law.ks, law.ki, law.kp, law.kd,
+                                                _KS_SIGN[law.sign]))
+    gains = tuple(1.0 / sensitivity if owner != "axial" else 0.0 for owner in amb.AXIS_LOOP)
+    return rate, 2.0 * math.pi * params["mag_notch_bandwidth_hz"], gains
 
 
 def pair_laws(params) -> dict:
@@ -183,11 +201,20 @@ def parameter_problems(params) -> list[str]:
     problems = []
     if params["force_law"] == "builtin" and extended(params):
         problems.append("force_law = builtin is Exudyn's linear spring-damper, i.e. only the paper's linear "
-                        "continuous PD without touchdown bearing or power failure; choose force_law = symbolic "
+                        "continuous PD without touchdown bearing, power failure or notch; choose force_law = symbolic "
                         "or python")
     if params["mag_model"] == "nonlinear" and params["mag_sign"] != "physical":
         problems.append("mag_model = nonlinear is a real electromagnet pair, whose k_s destabilises: it needs "
                         "mag_sign = physical")
+    if notch_on(params):
+        if params["mag_sign"] != "paper":
+            problems.append("mag_unbalance_rejection = notch takes its gain from the single-axis sensitivity, which "
+                            "holds the paper sign's loop; with mag_sign = physical the tilt-coupled loop at the scan "
+                            "frequency needs the multivariable gain (the stability review finds the notch unstable)")
+        scan_hz = abs(params["scan_rate"]) / (2.0 * math.pi)
+        if params["mag_notch_bandwidth_hz"] >= scan_hz:
+            problems.append(f"mag_notch_bandwidth_hz = {params['mag_notch_bandwidth_hz']:g} Hz: the notch at the scan "
+                            f"frequency ({scan_hz:.4g} Hz, scan_rate) must be narrower than it")
     if params["mag_controller"] == "digital":
         bandwidth = bandwidth_hz(params)
         if params["mag_sample_rate"] < 2.0 * bandwidth:
@@ -203,16 +230,27 @@ class LawInputs:
     loop (1, or 0 once it failed; amb.LOOPS order). Floats for the Python laws and, where the
     law is symbolic, named exudyn.symbolic values with the same values."""
 
-    def __init__(self, digital: bool, failing: bool, symbolic: bool):
+    def __init__(self, digital: bool, failing: bool, symbolic: bool, notch: bool = False):
         import exudyn as exu
 
         self.current = [0.0] * len(amb.AXES) if digital else None
         self.power = [1.0] * len(amb.LOOPS) if failing else None
+        self.notch = ([0.0] * len(amb.AXES), [0.0] * len(amb.AXES)) if notch else None
         real = exu.symbolic.Real
         self.current_symbols = (tuple(real(f"mag_current_{axis}", 0.0) for axis in amb.AXES)
                                 if digital and symbolic else None)
         self.power_symbols = (tuple(real(f"mag_power_{loop}", 1.0) for loop in amb.LOOPS)
                               if failing and symbolic else None)
+        self.notch_symbols = (tuple(tuple(real(f"mag_notch_{kind}_{axis}", 0.0) for axis in amb.AXES)
+                                    for kind in ("offset", "rate")) if notch and symbolic else None)
+
+    def set_notch(self, offsets, rates) -> None:
+        """The continuous notch's estimate (w, w') of each axis, subtracted from what the PD senses."""
+        for values, new, symbols in zip(self.notch, (offsets, rates), self.notch_symbols or (None, None), strict=True):
+            values[:] = new
+            if symbols is not None:
+                for variable, value in zip(symbols, new, strict=True):
+                    variable.SetValue(value)
 
     def set_currents(self, values) -> None:
         self.current[:] = values
@@ -226,7 +264,8 @@ class LawInputs:
             self.power_symbols[loop].SetValue(0.0)
 
     def symbols(self) -> tuple:
-        return (*(self.current_symbols or ()), *(self.power_symbols or ()))
+        return (*(self.current_symbols or ()), *(self.power_symbols or ()),
+                *(symbol for kind in (self.notch_symbols or ()) for symbol in kind))
 
 
 class BearingLaw:
@@ -241,17 +280,22 @@ class BearingLaw:
         self.law, self.pair, self.loop, self.inputs = law, pair, loop, inputs
         self.contact, self.contact_expression = contact, contact_expression
 
-    def _magnetic(self, u, v, currents, power, sym):
+    def _magnetic(self, u, v, currents, power, notch, sym):
         f = [0.0, 0.0, 0.0]
         for component, axis in self.components:
             x = u[component]
-            current = self.law.current(x, v[component]) if currents is None else currents[axis]
+            if currents is not None:
+                current = currents[axis]
+            elif notch is not None:      # the PD does not see the synchronous estimate
+                current = self.law.current(x - notch[0][axis], v[component] - notch[1][axis])
+            else:
+                current = self.law.current(x, v[component])
             force = self.pair.force(x, current, sym) if self.pair is not None else self.law.force_at_current(x, current)
             f[component] = force if power is None else power[self.loop] * force
         return f
 
     def force(self, u, v):
-        f = self._magnetic(u, v, self.inputs.current, self.inputs.power, None)
+        f = self._magnetic(u, v, self.inputs.current, self.inputs.power, self.inputs.notch, None)
         if self.contact is not None:
             f = [a + b for a, b in zip(f, self.contact(u, v), strict=True)]
         return tuple(f)
@@ -259,7 +303,8 @@ class BearingLaw:
     def expression(self, u, v):
         import exudyn as exu
 
-        f = self._magnetic(u, v, self.inputs.current_symbols, self.inputs.power_symbols, exu.symbolic)
+        f = self._magnetic(u, v, self.inputs.current_symbols, self.inputs.power_symbols, self.inputs.notch_symbols,
+                           exu.symbolic)
         if self.contact_expression is not None:
             f = [a + b for a, b in zip(f, self.contact_expression(u, v), strict=True)]
         return tuple(f)
@@ -352,7 +397,8 @@ def _attach_extended(mbs, bodies, params, sensor_dir=None) -> Attachment:
     digital = params["mag_controller"] == "digital"
     failing = failing_loops(params)
     pairs = pair_laws(params) if params["mag_model"] == "nonlinear" else {"radial": None, "axial": None}
-    inputs = LawInputs(digital, bool(failing), symbolic)
+    notch = notch_on(params)
+    inputs = LawInputs(digital, bool(failing), symbolic, notch and not digital)
     step = solver_step(params)
     touchdown = contact = None
     impact_velocities = ()
@@ -377,6 +423,7 @@ def _attach_extended(mbs, bodies, params, sensor_dir=None) -> Attachment:
     if touchdown is not None:
         contact = ContactSteps(touchdown, connectors, params, impact_velocities, long_step=step)
     controller = amb.DigitalController(digital_settings(params)) if digital else None
+    continuous_notch = _ContinuousNotch(notch_settings(params), inputs) if notch and not digital else None
     excursion = _ExcursionCheck(params)
     events = _Events(params, failing)
     for loop in events.failures_due(0.0):      # failed from the start: already in the initial state
@@ -394,6 +441,9 @@ def _attach_extended(mbs, bodies, params, sensor_dir=None) -> Attachment:
             inputs.cut_power(loop)
         if controller is not None:
             inputs.set_currents(controller.start_step(t_start, t, lambda: measured(states)))
+        if continuous_notch is not None:
+            rates = measured([(v, None) for _, v in states])      # the same components of the velocities
+            continuous_notch.start_step(t_start, measured(states), rates)
         if reaction.held:
             reaction.start_step(states)
         events.track(t_start, states, contact)
@@ -419,6 +469,13 @@ def _attach_extended(mbs, bodies, params, sensor_dir=None) -> Attachment:
     if digital:
         sensors["bearing_currents"] = add_user_sensor(mbs, "bearing_currents", [],
                                                       lambda *args: list(inputs.current), sensor_dir)
+    if notch:
+        def notch_estimate(mbs_, *args):
+            """The notch's estimate w of each radial axis, then the sensed displacement of each."""
+            estimate = controller.notch.estimate()[0] if controller is not None else inputs.notch[0]
+            return list(estimate[:4]) + measured(connector_states(mbs_, connectors))[:4]
+
+        sensors["bearing_notch"] = add_user_sensor(mbs, "bearing_notch", [], notch_estimate, sensor_dir)
     if touchdown is not None:
         def touchdown_force(mbs_, t, inputs_, factors, configuration):
             (ul, vl), (uu, vu), (ua, va) = connector_states(mbs_, connectors)
@@ -470,7 +527,26 @@ def digital_settings(params) -> amb.DigitalSettings:
         limit=tuple(params["mag_current_limit"] * pairs[a].i0 for a in per_axis),
         period=sample_period(params), delay=params["mag_delay_samples"],
         amplifier_rate=2.0 * math.pi * params["mag_amplifier_bandwidth_hz"],
-        noise=params["mag_sensor_noise"], seed=params["mag_noise_seed"])
+        noise=params["mag_sensor_noise"], seed=params["mag_noise_seed"],
+        notch=notch_settings(params) if notch_on(params) else None)
+
+
+class _ContinuousNotch:
+    """The continuous controllers' notch, advanced at every new step start over the accepted
+    step with the sensed displacements and rates of its start held; its estimate goes to the
+    force laws (LawInputs.set_notch). A redone step changes nothing."""
+
+    def __init__(self, settings, inputs: LawInputs):
+        self.filter, self.inputs = amb.SynchronousNotch(*settings), inputs
+        self.start = self.held = None
+
+    def start_step(self, t_start: float, displacements, rates) -> None:
+        if t_start == self.start:
+            return
+        if self.start is not None:
+            self.filter.advance(t_start - self.start, *self.held)
+        self.start, self.held = t_start, (displacements, rates)
+        self.inputs.set_notch(*self.filter.estimate())
 
 
 class _Events:

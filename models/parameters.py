@@ -249,6 +249,14 @@ _DEFINITIONS = (
        "choice: the bearings that lose power at amb_failure_time (currents and bias to zero): "
        "'none', 'all' or one of axial, radial_lower, radial_upper; 'auto' = all in the amb_failure "
        "case, none elsewhere", choices=("auto", "none", "all", "axial", "radial_lower", "radial_upper")),
+    _p("mag_unbalance_rejection", "auto", "-",
+       "choice: 'notch': a generalized notch at the scan frequency |scan_rate| in the radial controllers, "
+       "so that they do not react to the synchronous (unbalance) displacement (Herzog, Bühler, Gähler, "
+       "Larsonneur 1996, IEEE TCST 4(5); Schweitzer & Maslen 2009, Magnetic Bearings); 'off'; 'auto' = "
+       "notch in the scan_notch case, off elsewhere", choices=("auto", "off", "notch")),
+    _p("mag_notch_bandwidth_hz", 0.2, "Hz",
+       "choice: the notch's width ε/2π; its synchronous estimate converges at ε/2 (time constant "
+       "1.6 s: settled within the scan case's 5 s transient), narrow against the 3.9 Hz tilt mode", POSITIVE),
     _p("amb_failure_time", 0.5, "s", "choice: when the magnetic bearing loses power (amb_failure case)",
        NON_NEGATIVE),
     _p("amb_failure_duration", 2.0, "s",

@@ -248,7 +248,7 @@ def reproduce_paper(out: Path | str = "results", workers: int | None = None, ove
     check_pointing(cases, resolved)
     pending = []
     for case in cases:
-        for connection in names:
+        for connection in [n for n in names if case.connections is None or n in case.connections]:
             folder = outputs.run_folder(out, case.name, connection)
             if not overwrite and outputs.finished_with(folder, resolved):
                 print(f"[{case.name}/{connection}] reusing {folder}", flush=True)

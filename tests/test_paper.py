@@ -46,7 +46,8 @@ def test_every_run_is_written_alike(jobs):
 
     serial, parallel = jobs
     summaries, others = (sorted(p.relative_to(job) for p in job.glob("*/*/summary.json")) for job in jobs)
-    assert len(summaries) == sum(case.in_paper for case in CASES.values()) * 3 and summaries == others
+    expected = sum(len(case.connections) if case.connections else 3 for case in CASES.values() if case.in_paper)
+    assert len(summaries) == expected and summaries == others
     for summary in summaries:
         assert _summary(serial / summary) == _summary(parallel / summary), summary
         folder = summary.parent

@@ -74,6 +74,28 @@ def crossings(rates, frequencies_hz, order: int) -> list[float]:
     return found
 
 
+def _rotor_matrices(mass, transverse, polar, bearings, spin):
+    """(M, D, K) of the rigid rotor in (w, ψ) (rigid_rotor_whirl)."""
+    stiffness, damping = np.zeros((2, 2)), np.zeros((2, 2), dtype=complex)
+    for position, k, d in bearings:
+        shape = np.array([[1.0, position], [position, position * position]])
+        stiffness += k * shape
+        damping += d * shape
+    damping[1, 1] -= 1j * spin * polar
+    return np.diag([mass, transverse]), damping, stiffness
+
+
+def unbalance_response(mass, transverse, polar, bearings, spin, static, dynamic) -> tuple[float, float]:
+    """(amplitude of the bearings' net force [N], tilt [rad]) of the rigid rotor of
+    rigid_rotor_whirl turning at `spin` with a static unbalance U_s (force U_s Ω² at the
+    centroid) and a dynamic one U_d (moment U_d Ω²) in one plane: the forward synchronous whirl
+    (w, ψ) e^(iΩt) with (-Ω² M + iΩ D + K)(w, ψ) = Ω² (U_s, U_d)."""
+    m, d, k = _rotor_matrices(mass, transverse, polar, bearings, spin)
+    w, psi = np.linalg.solve(-spin**2 * m + 1j * spin * d + k, spin**2 * np.array([static, dynamic], dtype=complex))
+    force = sum(-(stiffness + 1j * spin * damping) * (w + position * psi) for position, stiffness, damping in bearings)
+    return float(abs(force)), float(abs(psi))
+
+
 def rigid_rotor_whirl(mass: float, transverse: float, polar: float, bearings, spin: float) -> np.ndarray:
     """Eigenvalues s [1/s] of a rigid rotor (mass, transverse and polar inertia about its
     centroid) spinning at `spin` on isotropic bearings ((axial position from the centroid [m],
@@ -84,12 +106,7 @@ def rigid_rotor_whirl(mass: float, transverse: float, polar: float, bearings, sp
 
     Im s > 0 is forward whirl, Im s < 0 backward (four roots). Without damping and with the
     centroid midway, the tilt roots s = iω solve ω² J_t - ω Ω J_a - k_tilt = 0."""
-    stiffness, damping = np.zeros((2, 2)), np.zeros((2, 2), dtype=complex)
-    for position, k, d in bearings:
-        shape = np.array([[1.0, position], [position, position * position]])
-        stiffness += k * shape
-        damping += d * shape
-    damping[1, 1] -= 1j * spin * polar
+    _, damping, stiffness = _rotor_matrices(mass, transverse, polar, bearings, spin)
     inverse = np.diag([1.0 / mass, 1.0 / transverse])
     system = np.block([[np.zeros((2, 2)), np.eye(2)], [-inverse @ stiffness, -inverse @ damping]])
     return np.linalg.eigvals(system)

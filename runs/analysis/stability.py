@@ -305,3 +305,56 @@ def loop_report(plant, controller: Controller, sampled=None) -> dict:
                        "gain_margin_lower_db": max(lowers) if lowers else None,
                        "phase_margin_deg": min(phases, key=abs) if phases else None, "axes": members}
     return loops
+
+
+# --- the loop about the spinning camera, with the unbalance rejection ------------------------
+
+def spinning_outputs(state: np.ndarray, sensing: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(Y, R): the sensed displacements y = Y x and their rates y' = R x of the state x = [δz, δv]
+    of runs.core.linearize.spinning_state_matrix (δz' = W δz + δv, W its top-left block)."""
+    n = sensing.shape[1]
+    return np.hstack([sensing, np.zeros_like(sensing)]), sensing @ np.hstack([state[:n, :n], np.eye(n)])
+
+
+def spinning_actuation(open_state, closed_state, sensing, controller: Controller) -> tuple[np.ndarray, float]:
+    """(b, mismatch): the input matrix of the control currents in x' = A x + b Δi, from the
+    difference of the closed-loop (continuous PD as built-in connectors) and the open-loop
+    linearisation, A_cl - A_ol = b (K_P Y + K_D R): b from its rate columns; `mismatch` is the
+    largest relative error of the displacement columns b (K_P Y + K_D R) reproduces."""
+    y, r = spinning_outputs(open_state, sensing)
+    difference = closed_state - open_state
+    n = sensing.shape[1]
+    b = np.zeros((2 * n, 5))
+    b[n:] = difference[n:, n:] @ np.linalg.pinv(np.diag(controller.kd) @ sensing)
+    rebuilt = b @ (np.diag(controller.kp) @ y + np.diag(controller.kd) @ r)
+    return b, float(np.abs(rebuilt - difference).max() / np.abs(difference).max())
+
+
+def notched_system(open_state, b, sensing, controller: Controller, notch) -> np.ndarray:
+    """The continuous closed loop about the spinning camera with the generalized notch
+    (joints.amb.notch_matrices; `notch` = (Ω, ε, T per axis), 0: no notch on that axis):
+    Δi = K_P (y - w) + K_D (y' - w'), each notched axis's (w, w') driven by its (y, y')."""
+    rate, width, gains = notch
+    y, r = spinning_outputs(open_state, sensing)
+    notched = [axis for axis, gain in enumerate(gains) if gain != 0.0]
+    n, m = open_state.shape[0], 2 * len(notched)
+    system = np.zeros((n + m, n + m))
+    system[:n, :n] = open_state + b @ (np.diag(controller.kp) @ y + np.diag(controller.kd) @ r)
+    for k, axis in enumerate(notched):
+        a_n, b_n = amb.notch_matrices(rate, width, gains[axis])
+        rows = slice(n + 2 * k, n + 2 * k + 2)
+        system[:n, n + 2 * k] = -b[:, axis] * controller.kp[axis]
+        system[:n, n + 2 * k + 1] = -b[:, axis] * controller.kd[axis]
+        system[rows, rows] = a_n
+        system[rows, :n] = b_n @ np.vstack([y[axis], r[axis]])
+    return system
+
+
+# the spinning satellite's rigid motions and its nutation are undamped: from the finite
+# differences their poles come out with |Re s| up to 1e-6 1/s (a notch or bearing mode decays at 0.5 and more)
+UNDAMPED_TOLERANCE = 1e-5
+
+
+def spinning_stable(system) -> bool:
+    """No pole of the linearised spinning satellite on the unstable side (UNDAMPED_TOLERANCE)."""
+    return bool(np.all(np.linalg.eigvals(system).real <= UNDAMPED_TOLERANCE))

@@ -35,7 +35,7 @@ class Case:
 
 # What a parameter set to 'auto' means in a case that does not say (AUTO), and in the paper's
 # cases (PAPER_AUTO: nothing beyond the paper, so its comparison is unchanged).
-AUTO = {"mag_touchdown": "on", "amb_failure_axes": "none", "bearing_friction": "on"}
+AUTO = {"mag_touchdown": "on", "amb_failure_axes": "none", "bearing_friction": "on", "mag_unbalance_rejection": "off"}
 PAPER_AUTO = {"mag_touchdown": "off", "bearing_friction": "off"}
 
 
@@ -136,6 +136,10 @@ CASES = {case.name: case for case in (
     _maneuver_case("scan_maneuver", "the sinusoidal 20 deg maneuver while scanning, flown by the attitude "
                    "controller, then settling", "Sec. 4.3.1 while scanning (docs/scan.md)", "sinusoidal",
                    _HOLD, "steady", auto={}),
+    Case(name="scan_notch", description="the scan case with the magnetic bearing's unbalance rejection (a notch "
+         "at the scan frequency, mag_unbalance_rejection)", paper_reference="docs/magnetic-bearing.md",
+         duration=_parameter("scan_duration"), quiet_from=_parameter("scan_transient_duration"), drives=_HOLD,
+         scan="steady", connections=("magnetic",), auto={"mag_unbalance_rejection": "notch"}),
     # In free fall a powerless rotor at rest relative to a resting bus would not move: the spin
     # makes it drop, since the bearing no longer supplies its centripetal and Euler accelerations.
     Case(name="amb_failure", description="the magnetic bearing loses power (amb_failure_axes) at "

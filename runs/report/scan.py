@@ -12,7 +12,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (backend first: no display needed)
 import numpy as np  # noqa: E402
 
+import dataclasses  # noqa: E402
+
 from joints.magnetic import radial_law  # noqa: E402
+from models.geometry import radial_bearing_positions  # noqa: E402
+from runs.analysis.campbell import unbalance_response  # noqa: E402
+from runs.analysis.harmonics import planar_harmonics  # noqa: E402
 from models.geometry import clearance_tilt_limit  # noqa: E402
 from runs.analysis.metrics import ARCSEC_PER_DEG  # noqa: E402
 from runs.analysis.spectra import jitter_spectrum  # noqa: E402
@@ -22,7 +27,7 @@ from runs.sweeps import table  # noqa: E402
 from runs.sweeps.engine import SPEC, TABLE  # noqa: E402
 from runs.sweeps.studies import SCAN_STUDIES, folder as study_folder  # noqa: E402
 
-SCAN_CASES = ("scan_spinup", "scan", "scan_maneuver")
+SCAN_CASES = ("scan_spinup", "scan", "scan_maneuver", "scan_notch")
 MANEUVERS = (("sinusoidal", "sinusoidal_controlled"), ("polynomial", "polynomial_controlled"))
 CONNECTIONS = ("ideal", "clearance", "magnetic")
 _STYLE = {"ideal": dict(color="k", lw=1.4), "clearance": dict(color="tab:red", lw=0.8),
@@ -116,6 +121,71 @@ def _scan_findings(summaries, out: Path, params) -> list[str]:
             lines.append(f"- Scanning, the mechanical bearing's camera error is {ratio:.0f}x the magnetic one's "
                          "(rms): both are set by the unbalance moment, against the clearance or the magnetic "
                          "stiffness.")
+    return lines
+
+
+def rigid_rotor_prediction(params, notch: bool) -> tuple[float, float]:
+    """(1x net bearing force [N], tilt [deg]) of the camera as a rigid rotor on its two radial
+    bearings fixed in space (runs.analysis.campbell.unbalance_response), with the closed-loop
+    stiffness and damping at 1x, or with an ideal notch only the stators' passive stiffness."""
+    law = radial_law(params)
+    if notch:
+        law = dataclasses.replace(law, kp=0.0, kd=0.0)
+    centroid = params["camera_centroid"][2]
+    bearings = [(at[2] - centroid, law.stiffness, law.damping) for at in radial_bearing_positions(params)]
+    force, tilt = unbalance_response(params["camera_mass"], params["camera_inertia"][0], params["camera_inertia"][2],
+                                     bearings, abs(params["scan_rate"]), params["camera_static_unbalance"],
+                                     params["camera_dynamic_unbalance"])
+    return force, math.degrees(tilt)
+
+
+def _notch_depth(folder: Path, summary) -> float | None:
+    """The 1x amplitude of what the radial controllers see (the lower bearing's displacement less
+    the notch's estimate) over the 1x amplitude of the displacement, in the analysis window."""
+    if not (folder / "sensors" / "bearing_notch.txt").exists():
+        return None
+    notch = load_sensor(folder, "bearing_notch")       # t, w of the four radial axes, their displacements
+    notch = notch[notch[:, 0] >= CASES["scan_notch"].quiet_from(summary["parameters"])]
+    rate, times, lower = summary["metrics"]["scan_rate_reached_rad_s"], notch[:, 0], notch[:, 5:7]
+    seen = planar_harmonics(times, lower - notch[:, 1:3], rate)[0].amplitude
+    return seen / planar_harmonics(times, lower, rate)[0].amplitude
+
+
+def _notch_lines(summaries, out: Path, params) -> list[str]:
+    """The magnetic bearing's steady scan without and with the unbalance rejection."""
+    off, on = summaries.get(("scan", "magnetic")), summaries.get(("scan_notch", "magnetic"))
+    if off is None or on is None:
+        return []
+    predicted = {False: rigid_rotor_prediction(params, False), True: rigid_rotor_prediction(params, True)}
+    lines = ["### Unbalance rejection (`scan_notch`)", "",
+             f"`mag_unbalance_rejection = notch`: a generalized notch (Herzog et al. 1996) at the scan frequency in "
+             f"the radial controllers, {on['parameters']['mag_notch_bandwidth_hz']:g} Hz wide "
+             "(docs/magnetic-bearing.md); `scan_notch` is the `scan` case with it, magnetic bearing only.", "",
+             "| | 1x force on the bus [N] | 1x moment [N m] | camera error rms [deg] | camera error max [deg] | "
+             "rigid rotor: 1x force [N] | rigid rotor: tilt [deg] |", "|---|---|---|---|---|---|---|"]
+    for label, summary, notch in (("without notch (`scan`)", off, False), ("with notch (`scan_notch`)", on, True)):
+        m = summary["metrics"]
+        lines.append(f"| {label} | {_fmt(m['bearing_force_1x_n'])} | {_fmt(m['bearing_moment_1x_nm'])} | "
+                     f"{_fmt(m['camera_attitude_error_rms_deg'])} | {_fmt(m['camera_attitude_error_max_deg'])} | "
+                     f"{_fmt(predicted[notch][0])} | {_fmt(predicted[notch][1])} |")
+    depth = _notch_depth(run_folder(out, "scan_notch", "magnetic"), on)
+    ratio = on["metrics"]["bearing_force_1x_n"] / off["metrics"]["bearing_force_1x_n"]
+    passive = 2.0 * 2.0 * params["mag_ks_radial"]
+    lines += ["", f"- The notch works as designed: the synchronous part of what the radial controllers see falls to "
+              f"{_fmt(depth)} of the rotor's 1x displacement, so they no longer react to the unbalance.",
+              f"- But the force on the bus does not drop: {ratio:.3f}x without the notch (the rigid rotor on fixed "
+              f"bearings: {predicted[True][0] / predicted[False][0]:.3f}x). Without the controllers' 1x stiffness "
+              f"the stators' passive 2 k_s ({_fmt(passive)} N/m for both bearings, paper sign) holds the rotor, "
+              f"whose mode on it (sqrt(4 k_s / m) = {math.sqrt(passive / params['camera_mass']) / (2 * math.pi):.3g}"
+              f" Hz) lies far above the {abs(params['scan_rate']) / (2 * math.pi):.3g} Hz scan: the rotor stays "
+              "subcritical and the bearing still transmits U_s Ω². A notch lowers the transmitted force of a rotor "
+              "running above its rigid-body modes; here it only softens the camera's tilt "
+              f"({on['metrics']['camera_attitude_error_rms_deg'] / off['metrics']['camera_attitude_error_rms_deg']:.2f}"
+              f"x the camera error, rms; the rigid rotor's tilt {predicted[True][1] / predicted[False][1]:.2f}x).",
+              f"- Force-free rotation (the rotor about its inertia axis) would need the journal to orbit at "
+              f"e = U_s / m = {params['camera_static_unbalance'] / params['camera_mass'] * 1e3:.2f} mm, beyond the "
+              f"{params['mag_touchdown_gap'] * 1e3:g} mm touchdown gap, and the Table 1 camera (J_a = J_t) has no "
+              "principal axis near its bearing axis to turn about once it carries a couple unbalance.", ""]
     return lines
 
 
@@ -326,6 +396,7 @@ def report_lines(summaries, out: Path, figures: Path, params) -> list[str]:
              "Model, choices and sources: docs/scan.md.", "",
              "### Steady scan (`scan`)", "", *_scan_table(summaries, "scan"), "",
              *_scan_findings(summaries, out, params), "",
+             *_notch_lines(summaries, out, params),
              "### Spin-up from rest (`scan_spinup`)", "", *_spinup_lines(summaries), "",
              "### The sinusoidal maneuver while scanning (`scan_maneuver`)", "",
              *_scan_table(summaries, "scan_maneuver"),

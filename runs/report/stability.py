@@ -110,7 +110,32 @@ def analyse(params) -> dict:
     report["zone_a_study"] = {"kp_factors": STUDY_KP_FACTORS, "kd_factors": STUDY_KD_FACTORS,
                               **zone_study(plant, controllers, sampled)}
     report["campbell"] = campbell_diagram(params)
+    report["unbalance_rejection"] = notch_review(params, controllers["continuous"])
     return _jsonable(report), plant, controllers, sampled
+
+
+def notch_review(params, controller) -> dict:
+    """The continuous loop about the camera spinning at scan_rate with the unbalance rejection
+    (whatever mag_unbalance_rejection says): stable or not, the notch's own poles (the closed
+    loop's nearest the scan frequency) against the design rate ε/2, and the bearing modes."""
+    from joints.magnetic import notch_settings
+    from runs.core.linearize import spinning_state_matrix
+
+    rate = params["scan_rate"]
+    closed = spinning_state_matrix(params, rate, closed=True)
+    opened = spinning_state_matrix(params, rate, closed=False)
+    b, mismatch = stability.spinning_actuation(opened.state, closed.state, opened.sensing, controller)
+    notch = notch_settings(params)
+    system = stability.notched_system(opened.state, b, opened.sensing, controller, notch)
+    values = np.linalg.eigvals(system)
+    upper = sorted((s for s in values if s.imag > 0.0), key=lambda s: abs(s.imag - notch[0]))
+    notch_poles = [{"frequency_hz": abs(s) / (2.0 * math.pi), "real": float(s.real)}
+                   for s in upper[:sum(g != 0.0 for g in notch[2])]]
+    return {"scan_rate_rad_s": rate, "notch_bandwidth_hz": params["mag_notch_bandwidth_hz"],
+            "stable": stability.spinning_stable(system),
+            "notch_poles": notch_poles, "design_real": -notch[1] / 2.0,
+            "bearing_modes": campbell.bearing_modes(closed.state, closed.sensing, rate),
+            "actuation_mismatch": mismatch}
 
 
 def campbell_diagram(params) -> dict:
@@ -298,7 +323,11 @@ def summary_lines(report) -> list[str]:
                          f"  GM {'inf' if gm is None else f'{gm:.1f}'} dB"
                          f"{'' if lower is None else f' / {lower:.2f} dB'}"
                          f"  PM {'n/a' if pm is None else f'{pm:.2f}'} deg")
-    return lines + campbell_lines(report["campbell"])
+    notch = report["unbalance_rejection"]
+    slowest = max(pole["real"] for pole in notch["notch_poles"])
+    return lines + campbell_lines(report["campbell"]) + [
+        f"notch      at {abs(notch['scan_rate_rad_s']):.3g} rad/s: loop {'stable' if notch['stable'] else 'UNSTABLE'}, "
+        f"the notch's slowest pole decays at {-slowest:.3g} 1/s (design {-notch['design_real']:.3g})"]
 
 
 def campbell_lines(data) -> list[str]:
@@ -345,6 +374,12 @@ def report_lines(out: Path, figures: Path) -> list[str]:
     lines.append("- the forward tilt whirl, the one the unbalance excites, meets 1x the scan frequency "
                  + (f"at {forward:.3g} rev/s." if forward is not None else f"nowhere up to {CAMPBELL_SEARCH_REV_S:g} "
                                                                             "rev/s."))
+    notch = report["unbalance_rejection"]
+    reals = [pole["real"] for pole in notch["notch_poles"]]
+    lines.append(f"- with the unbalance rejection (a notch at {abs(notch['scan_rate_rad_s']) / (2 * math.pi):.3g} Hz, "
+                 f"{notch['notch_bandwidth_hz']:g} Hz wide) the loop about the spinning camera is "
+                 f"{'stable' if notch['stable'] else '**unstable**'}; the notch's poles decay at "
+                 f"{-max(reals):.3g} to {-min(reals):.3g} 1/s (design ε/2 = {-notch['design_real']:.3g}).")
     figure = Path(out) / FOLDER / "plots" / "campbell.png"
     if figure.exists():
         figures.mkdir(parents=True, exist_ok=True)
