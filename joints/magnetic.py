@@ -286,7 +286,11 @@ class BearingLaw:
         self.contact, self.contact_expression = contact, contact_expression
         self.contact_load, self.contact_load_expression = contact_load, contact_load_expression
 
-    def _magnetic(self, u, v, currents, power, notch, sym):
+    def _magnetic(self, u, v, sym=None):
+        """The controlled axes' force: from the inputs' numbers, or with `sym` from their symbols."""
+        inputs = self.inputs
+        currents, power, notch = ((inputs.current, inputs.power, inputs.notch) if sym is None else
+                                  (inputs.current_symbols, inputs.power_symbols, inputs.notch_symbols))
         f = [0.0, 0.0, 0.0]
         for component, axis in self.components:
             x = u[component]
@@ -301,7 +305,7 @@ class BearingLaw:
         return f
 
     def force(self, u, v):
-        f = self._magnetic(u, v, self.inputs.current, self.inputs.power, self.inputs.notch, None)
+        f = self._magnetic(u, v)
         if self.contact is not None:
             f = [a + b for a, b in zip(f, self.contact(u, v), strict=True)]
         return tuple(f)
@@ -309,20 +313,19 @@ class BearingLaw:
     def expression(self, u, v):
         import exudyn as exu
 
-        f = self._magnetic(u, v, self.inputs.current_symbols, self.inputs.power_symbols, self.inputs.notch_symbols,
-                           exu.symbolic)
+        f = self._magnetic(u, v, exu.symbolic)
         if self.contact_expression is not None:
             f = [a + b for a, b in zip(f, self.contact_expression(u, v), strict=True)]
         return tuple(f)
 
     def load(self, u, v, w):
-        f = self._magnetic(u, v, self.inputs.current, self.inputs.power, None)
+        f = self._magnetic(u, v)
         return tuple(a + b for a, b in zip((*f, 0.0, 0.0, 0.0), self.contact_load(u, v, w), strict=True))
 
     def load_expression(self, u, v, w):
         import exudyn as exu
 
-        f = self._magnetic(u, v, self.inputs.current_symbols, self.inputs.power_symbols, exu.symbolic)
+        f = self._magnetic(u, v, exu.symbolic)
         load = self.contact_load_expression(u, v, w)
         return (*(a + b for a, b in zip(f, load[:3], strict=True)), *load[3:])
 
