@@ -372,8 +372,8 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
                 overwrite: bool = False, publish: Path | str | None = None,
                 command: str = "runs.api.run_studies") -> Path:
     """The report's studies (runs.sweeps.studies) into `out`/studies/: the parameter sweeps,
-    then the ensembles; each resumed if its folder holds the same grid or samples. Then the
-    report with everything `out` holds."""
+    then the ensembles, each resumed if its folder holds the same grid or samples; the magnetic
+    bearing's stability review into `out`/stability/. Then the report with everything `out` holds."""
     from runs.report.sweep_plots import plot
     from runs.sweeps import studies
     from runs.sweeps.engine import run_sweep
@@ -390,6 +390,13 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
         print(f"[study {study.name}] {study.samples} perturbed samples", flush=True)
         folder = studies.folder(out, study)
         _ensemble_to(studies.ensemble_of(study, resolved), folder, workers, mpi, not overwrite, overwrite, command)
+    from runs.report import stability as review
+
+    if not overwrite and review.finished_with(out, resolved):
+        print(f"[study stability] reusing {out / review.FOLDER}", flush=True)
+    else:
+        print("[study stability] the magnetic bearing's linear review", flush=True)
+        stability(out, resolved, overwrite=overwrite, verbose=False)
     return build_report(out, resolved, command, publish)
 
 

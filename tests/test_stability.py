@@ -14,6 +14,7 @@ from joints import amb
 from models.parameters import resolve
 from runs.analysis import stability
 from runs.core.linearize import closed_loop_matrices, plant
+from runs.report import stability as review
 
 # an ideal amplifier: the closed forms have none
 IDEAL_AMPLIFIER = {"mag_amplifier_bandwidth_hz": 1e9}
@@ -133,6 +134,11 @@ def test_stability_command_writes_its_review(tmp_path):
         assert (tmp_path / "stability" / "plots" / name).stat().st_size > 10_000
     again = runs("stability", "--out", str(tmp_path))
     assert again.returncode == 2 and "--overwrite" in again.stderr
+    assert review.finished_with(tmp_path, resolve())          # the main job reuses it
+    assert not review.finished_with(tmp_path, resolve({"mag_kd_radial": 1.0}))
+    section = "\n".join(review.report_lines(tmp_path, tmp_path / "figures"))
+    needed = report["zone_a_study"]["continuous"]["zone_a_kd_factor"]["radial_lower"]["kp_factor_1"]
+    assert f"zone A needs {needed:.3g}× the paper's K_D in the radial_lower loop" in section
 
 
 @pytest.mark.parametrize("setting, message", [

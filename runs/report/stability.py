@@ -294,6 +294,12 @@ def _finish_panels(fig, axes, ylabel: str, legend_size: int, title: str, path: P
     return save(fig, path)
 
 
+def finished_with(out: Path, params) -> bool:
+    """Whether <out>/stability/ holds the review these parameters and this code would write."""
+    path = Path(out) / FOLDER / "stability.json"
+    return path.exists() and json.loads(path.read_text()).get("run_key") == outputs.run_key(params)
+
+
 def write(out: Path, params, overwrite: bool = False) -> Path:
     """<out>/stability/ with stability.json and plots/ (staged: it appears only when complete,
     and replaces an existing one only with `overwrite`). Returns the JSON file."""
@@ -301,6 +307,7 @@ def write(out: Path, params, overwrite: bool = False) -> Path:
     with outputs.staged_folder(folder, overwrite) as staging:
         shutil.rmtree(staging / "sensors")
         report, plant, controllers, sampled = analyse(params)
+        report["run_key"] = outputs.run_key(params)     # what a resumed main job reuses it by
         (staging / "stability.json").write_text(json.dumps(report, indent=2) + "\n")
         (staging / "plots").mkdir()
         plot_sensitivity(plant, controllers, sampled, staging / "plots" / "sensitivity.png")
@@ -340,6 +347,10 @@ def campbell_lines(data) -> list[str]:
             f"{', excited by the unbalance' if c['excited_by_unbalance'] else ''}" for c in data["critical_speeds"]]
 
 
+def _fmt_factor(factor) -> str:
+    return "more than the study's largest factor" if factor is None else f"{factor:.3g}×"
+
+
 def report_lines(out: Path, figures: Path) -> list[str]:
     """The report's "Magnetic bearing: stability" section from <out>/stability/ (none without
     it): per controller and loop the ISO 14839-3 zone and margins, and the Campbell diagram's
@@ -359,6 +370,14 @@ def report_lines(out: Path, figures: Path) -> list[str]:
             lines.append(f"| {kind} | {loop} | {values['zone']} | {values['sensitivity_peak']:.3g} | "
                          f"{values['sensitivity_peak_frequency_hz']:.3g} | {'∞' if gm is None else f'{gm:.1f}'} | "
                          f"{'n/a' if pm is None else f'{pm:.2g}'} |")
+    lines.append("")
+    for kind, study in report["zone_a_study"].items():
+        if kind not in report["controllers"]:
+            continue
+        needed = study["zone_a_kd_factor"]
+        lines.append(f"- {kind}: with the paper's K_P, zone A needs "
+                     + ", ".join(f"{_fmt_factor(needed[loop].get('kp_factor_1'))} the paper's K_D in the {loop} loop"
+                                 for loop in needed) + " (the zone-A study: K_D scaled at K_P × 0.5, 1, 2).")
     data = report["campbell"]
     modes, hz = data["modes"], data["scan_rate_hz"]
     at = {f: hz.index(f) for f in (0.0, 1.0, 4.0) if f in hz}
