@@ -25,7 +25,9 @@ class Attachment:
     `pre_step` callables (mbs, t) -> bool run before every step, a redone one included
     (False stops the solver); `post_newton` callables (mbs, t) -> (error, recommended step)
     run after every Newton solve (an error above 1 redoes the step with the recommended size,
-    <= 0 recommends none).
+    <= 0 recommends none); `next_step` callables (largest step) -> the size of the step after an
+    accepted one (the smallest counts), for hooks that choose each step (Exudyn's own increase is
+    then off, runs.core.simulate.run).
 
     `bearing_load(mbs)` (a connection's): the load the bearing puts on the bus in the current
     configuration, (force [N], moment about the bearing centre [N m]), both in bus axes.
@@ -40,6 +42,7 @@ class Attachment:
     keep: tuple = ()
     pre_step: tuple = ()
     post_newton: tuple = ()
+    next_step: tuple = ()
     bearing_load: Callable | None = None
     ended: Callable[[], str | None] = _no_problem
 
@@ -67,4 +70,5 @@ def combined(attachments) -> Attachment | None:
                       step_control=items[0].step_control, keep=tuple(k for a in items for k in a.keep),
                       pre_step=tuple(h for a in items for h in a.pre_step),
                       post_newton=tuple(h for a in items for h in a.post_newton),
+                      next_step=tuple(h for a in items for h in a.next_step),
                       bearing_load=next((a.bearing_load for a in items if a.bearing_load), None), ended=ended)

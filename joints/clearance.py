@@ -325,8 +325,8 @@ class ClearanceBearing:
 
     def record_step(self, gaps, t):
         """Update the memory with the `gaps` (as gaps() returns them) of the state at time `t`."""
-        for index, (penetration, rate) in enumerate(gaps):
-            force = self.law.force(penetration, rate, self.memory.approach[index])
+        for index, (penetration, rate) in enumerate(gaps):   # a free contact has no force to record
+            force = self.law.force(penetration, rate, self.memory.approach[index]) if penetration > 0.0 else 0.0
             self.memory.update(index, penetration, rate, force, t)
 
     def summary(self) -> dict:
@@ -393,13 +393,13 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
     meter = FrictionMeter(connectors) if bearing.friction is not None else None
     watch = (WhirlWatch(params["clearance_whip_whirl_ratio"], params["clearance_whip_min_spin"],
                         params["clearance_whip_duration"]) if meter is not None else None)
-    start_of_step = exu.ConfigurationType.StartOfStep
 
     def pre_step(mbs_, t):
-        """The contacts' hook, then with friction the friction meter and the whirl watch."""
+        """The contacts' hook, then with friction the friction meter and the whirl watch (not
+        for a redone step: the same start state)."""
         running = contact.pre_step(mbs_, t)
-        if meter is not None:
-            t0 = mbs_.systemData.GetTime(start_of_step)
+        if meter is not None and not contact.redone:
+            t0 = contact.start
             loaded = contact.loaded()
             meter.start_step(mbs_, t0, contact.states, loaded)
             if watch.update(t0, *contact.states[0], connectors[0].spin[2], loaded[0]):
@@ -438,6 +438,7 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
                       keep=(*impact_velocities, *(c.symbolic for c in connectors if c.symbolic is not None)),
                       pre_step=(pre_step if meter is not None else contact.pre_step,),
                       post_newton=(contact.post_newton,), bearing_load=bearing_load,
+                      next_step=(contact.next_step,) if params["contact_step_fraction"] > 0.0 else (),
                       ended=lambda: watch.found if watch is not None else None)
 
 
@@ -547,14 +548,12 @@ class FrictionMeter:
         self.last = None            # (time, power) at the start of the last step
 
     def start_step(self, mbs, t0, states, touching) -> None:
-        """At the start of the step from t0, with the connectors' (u, v) `states` and whether
-        each is `touching` (only those can rub)."""
-        if any(touching):
-            spins = angular_velocities(mbs, self.connectors)
-            for connector, spin in zip(self.connectors, spins, strict=True):
-                connector.spin = spin
-        if self.last is not None and self.last[0] == t0:
-            return                  # a redone step
+        """At the start of the step from t0 (once: a redone step starts from the same state),
+        with the connectors' (u, v) `states` and whether each is `touching` (only those can rub,
+        and only their spins are queried)."""
+        rubbing = [c for c, touches in zip(self.connectors, touching, strict=True) if touches]
+        for connector, spin in zip(rubbing, angular_velocities(mbs, rubbing), strict=True):
+            connector.spin = spin
         power = 0.0
         for connector, (u, v), rubbing in zip(self.connectors, states, touching, strict=True):
             if rubbing:
@@ -565,9 +564,6 @@ class FrictionMeter:
         if self.last is not None:
             self.work -= 0.5 * (power + self.last[1]) * (t0 - self.last[0])
         self.last = (t0, power)
-
-
-STEP_CONTROL = "step_size in free flight, contact_steps_per_impact per contact"
 
 
 STEP_CONTROL = "step_size in free flight, contact_steps_per_impact per contact"
@@ -589,8 +585,9 @@ class ContactSteps:
     that has them (this bearing; a magnetic bearing's touchdown bearing). `pre_step` updates
     the memory from the state at the step start, sets the symbolic `impact_velocities`, and
     keeps that state in `states` (with its `gaps`) for the connection's other hooks;
-    `post_newton` redoes a step longer than the contacts allow. `long_step`: the step far from
-    contact (default step_size)."""
+    `post_newton` redoes a step longer than the contacts allow; a redone step starts from the
+    same state, so its pre-step hook (`redone`) has nothing to update. `long_step`: the step
+    far from contact (default step_size)."""
 
     def __init__(self, bearing: ClearanceBearing, connectors, params, impact_velocities=(), long_step=None):
         import exudyn as exu
@@ -598,19 +595,23 @@ class ContactSteps:
         self.bearing, self.connectors, self.impact_velocities = bearing, connectors, impact_velocities
         self.step = _StepControl(bearing, params, long_step)
         self.states = self.gaps = None
+        self.start, self.redone = None, False    # the step's start time; whether it is a redone step
         self._start_of_step = exu.ConfigurationType.StartOfStep
 
     def pre_step(self, mbs, t) -> bool:
-        self.states, self.gaps = self.step.start(mbs.systemData.GetTime(self._start_of_step),
-                                                 lambda: connector_states(mbs, self.connectors))
+        t0 = mbs.systemData.GetTime(self._start_of_step)
+        self.redone = t0 == self.start
+        if self.redone:     # the same start state: the memory and δ̇⁻ are those already set
+            return self.step.failure is None
+        self.start = t0
+        self.states, self.gaps = self.step.start(t0, lambda: connector_states(mbs, self.connectors))
         if self.impact_velocities:    # the symbolic law reads each contact's δ̇⁻ from a named value
             for variable, value in zip(self.impact_velocities, self.bearing.memory.approach, strict=True):
                 variable.SetValue(value)
         return self.step.failure is None   # False stops the solver
 
     def post_newton(self, mbs, t):
-        step = t - mbs.systemData.GetTime(self._start_of_step)
-        return self.step.check(t, step, evaluated_states(mbs, self.connectors))
+        return self.step.check(t, t - self.start, evaluated_states(mbs, self.connectors))
 
     def loaded(self) -> tuple:
         """Per connector, whether a contact of it is closed at the step start."""
@@ -620,6 +621,9 @@ class ContactSteps:
     def problem(self):
         return self.step.failure
 
+    def next_step(self, largest):
+        return self.step.next_step(largest)
+
 
 class _StepControl:
     """Generalized-alpha with steps that resolve each contact: during an impact (one Hertz
@@ -628,7 +632,11 @@ class _StepControl:
     `contact_steps_per_period` per period of vibration about the current penetration; in free
     flight at most half the time the closest gap needs to close, and `step_size` far from
     contact. A step longer than that is repeated with the shorter one (Exudyn's recommended
-    step size after Newton); the impact memory is updated at the start of every step, i.e.
+    step size after Newton, `contact_step_fraction` f of the allowed one if f > 0). With f > 0
+    the step after an accepted one is f times what the contacts allow at its end (`next_step`,
+    models.hooks), instead of Exudyn's adaptive step that doubles every 10 steps: in lasting
+    contact that doubled step is rejected, and the redone ones, cut to 3/4 of the step tried,
+    stay below the allowed. The impact memory is updated at the start of every step, i.e.
     once per accepted step. The state and gaps of a step that `check` accepts are kept for
     the start of the next one: it is the same state, and querying it again costs a tenth of a
     compiled run."""
@@ -640,8 +648,10 @@ class _StepControl:
         self.steps_per_impact = params["contact_steps_per_impact"]
         self.steps_per_period = params["contact_steps_per_period"]
         self.penetration_limit = params["contact_penetration_limit"]
+        self.fraction = params["contact_step_fraction"]
         self.failure = None
         self.accepted = (None, None, None)   # (end time, connector states, gaps) of the last step
+        self.allowed = self.long_step         # the step the contacts allow after the last one
         law = bearing.law
         # a contact's impact velocity is held while it lasts: its duration is computed once
         self._impact_duration = functools.lru_cache(maxsize=256)(
@@ -685,9 +695,14 @@ class _StepControl:
         gaps = self.bearing.gaps(states[:2], states[2])
         allowed = self.allowed_step(gaps, t)
         if step > 1.000001 * allowed:
-            return [10.0, allowed]
-        self.accepted = (t, states, gaps)
+            return [10.0, allowed * (self.fraction or 1.0)]
+        self.accepted, self.allowed = (t, states, gaps), allowed
         return [0.0, -1.0]
+
+    def next_step(self, largest):
+        """The step after an accepted one (f > 0): `largest`, Exudyn's fixed step, where the
+        contacts allow the long step, else f times what they allow."""
+        return largest if self.allowed >= self.long_step else min(largest, self.fraction * self.allowed)
 
     def problem(self):
         return self.failure

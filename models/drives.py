@@ -100,6 +100,7 @@ class ScanDrive:
     from outside the satellite (wheels or gyros, not modelled), so momentum is not conserved."""
 
     def __init__(self, mbs, bodies, params, reference, maneuver, controlled):
+        import exudyn as exu
         import exudyn.itemInterface as items
 
         from models.satellite import rigid_system_inertia
@@ -127,6 +128,10 @@ class ScanDrive:
         self.motor_loads = (load(camera_marker, False), load(bus_marker, False)) if self.loop else ()
         self.control_load = load(bus_marker, True) if controlled else None
         self.motor_vector = [0.0, 0.0, 0.0]
+        self.sampled = None     # start time of the step the torques were computed for
+        out = exu.OutputVariableType
+        self._start_of_step, self._rotation, self._omega = (exu.ConfigurationType.StartOfStep, out.RotationMatrix,
+                                                            out.AngularVelocity)
 
     def commanded(self, t):
         """(R_c, ω_c, α_c) at time t, rates in the commanded frame; (None, None, None) to hold."""
@@ -138,16 +143,16 @@ class ScanDrive:
         return scan.axis_rotation(axis, theta), [omega * u for u in unit], [alpha * u for u in unit]
 
     def pre_step(self, mbs, t):
-        import exudyn as exu
-
-        out = exu.OutputVariableType
-        t0 = mbs.systemData.GetTime(exu.ConfigurationType.StartOfStep)
-        rotation = mbs.GetNodeOutput(self.bus_node, out.RotationMatrix)   # row-major, body to global
-        omega_bus = mbs.GetNodeOutput(self.bus_node, out.AngularVelocity).tolist()
+        t0 = mbs.systemData.GetTime(self._start_of_step)
+        if t0 == self.sampled:      # a redone step: the same start state, the torques already held
+            return True
+        self.sampled = t0
+        rotation = mbs.GetNodeOutput(self.bus_node, self._rotation)   # row-major, body to global
+        omega_bus = mbs.GetNodeOutput(self.bus_node, self._omega).tolist()
         spin = 0.0
         if self.loop is not None:
             axis = rotation[2::3].tolist()        # the bus's bearing axis, global (plain floats: per step)
-            omega_camera = mbs.GetNodeOutput(self.camera_node, out.AngularVelocity).tolist()
+            omega_camera = mbs.GetNodeOutput(self.camera_node, self._omega).tolist()
             spin = (axis[0] * (omega_camera[0] - omega_bus[0]) + axis[1] * (omega_camera[1] - omega_bus[1])
                     + axis[2] * (omega_camera[2] - omega_bus[2]))
             torque = self.loop.torque(t0, self.reference - spin)

@@ -7,7 +7,9 @@ Order and semantics:
   order; the first that returns False stops the solver and the later ones are not called;
 - post-Newton (after each Newton solve): every hook; the step's error is the largest, and the
   recommended step the smallest positive one, so a step any hook rejects is redone for all
-  (Exudyn then calls every pre-step hook again for the shorter step).
+  (Exudyn then calls every pre-step hook again for the shorter step);
+- next step (after a post-Newton that every hook accepts, error 0): the smallest size the
+  `next_step` hooks give is the solver's next step (`bind` gives the solver).
 This module is the one place that calls SetPreStepUserFunction / SetPostNewtonUserFunction."""
 from __future__ import annotations
 
@@ -20,17 +22,31 @@ class StepHooks:
     def __init__(self):
         self.pre_step: list[Callable] = []
         self.post_newton: list[Callable] = []
+        self.next_step: list[Callable] = []
+        self.solver = None
 
     def add(self, attachment) -> None:
         """Register the hooks of an Attachment (a connection's or a drive's)."""
         self.pre_step.extend(attachment.pre_step)
         self.post_newton.extend(attachment.post_newton)
+        self.next_step.extend(attachment.next_step)
+
+    def bind(self, solver) -> None:
+        """The solver whose next step the `next_step` hooks set."""
+        self.solver = solver
 
     def run_pre_step(self, mbs, t) -> bool:
-        return all(hook(mbs, t) for hook in self.pre_step)   # all() stops at the first False
+        for hook in self.pre_step:      # stops at the first False
+            if not hook(mbs, t):
+                return False
+        return True
 
     def run_post_newton(self, mbs, t) -> list[float]:
-        return combine_post_newton(hook(mbs, t) for hook in self.post_newton)
+        result = combine_post_newton(hook(mbs, t) for hook in self.post_newton)
+        if self.next_step and result[0] == 0.0:
+            it = self.solver.it
+            it.currentStepSize = min(hook(it.maxStepSize) for hook in self.next_step)
+        return result
 
     def install(self, mbs) -> None:
         """Set Exudyn's slots; a model without hooks gets none (no Python runs per step)."""

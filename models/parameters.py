@@ -150,6 +150,10 @@ _DEFINITIONS = (
        "choice: steps per Hertz contact duration (convergence study, docs/validation.md)", COUNT),
     _p("contact_steps_per_period", 10, "-",
        "choice: steps per vibration period in lasting contact (convergence study, docs/validation.md)", COUNT),
+    _p("contact_step_fraction", 0.0, "-",
+       "choice: after an accepted step the next is this fraction of the step the contacts allow "
+       "(0: Exudyn's adaptive step, doubled after 10 steps and cut on rejection; docs/scan.md, speed)",
+       Bounds(0.0, True, 1.0, True)),
     _p("clearance_newton_relative_tolerance", 1e-8, "-",
        "choice: the contact forces (tens of kN) stall Newton at 1e-10 (docs/model.md)", FRACTION),
     _p("clearance_newton_absolute_tolerance", 1e-6, "-", "choice, with the relative one", POSITIVE),
@@ -363,6 +367,10 @@ _DEFINITIONS += (
     _p("newton_contractivity", 0.5, "-",
        "choice: Exudyn's default; the modified Newton method updates its Jacobian when an "
        "iteration reduces the residual by less than this factor", FRACTION),
+    _p("scan_contact_step_fraction", 0.9, "-",
+       "choice: contact_step_fraction of the scan cases: in their lasting contact Exudyn's own "
+       "step increase is rejected every 10 steps and leaves the steps below the allowed (docs/scan.md)",
+       Bounds(0.0, True, 1.0, True)),
     _p("scan_newton_contractivity", 0.05, "-",
        "choice: newton_contractivity of the scan cases; the spinning camera's Euler parameters "
        "age the Jacobian within steps (7.6 iterations a step at 0.5, 6 at 0.05; docs/scan.md)", FRACTION),

@@ -71,7 +71,8 @@ def case_problems(case: Case, params) -> list[str]:
 
 
 # settings the scan cases take from their own parameters (docs/scan.md, speed)
-SCAN_SETTINGS = {"newton_contractivity": "scan_newton_contractivity"}
+SCAN_SETTINGS = {"newton_contractivity": "scan_newton_contractivity",
+                 "contact_step_fraction": "scan_contact_step_fraction"}
 
 
 def run_parameters(case: Case, params) -> dict:

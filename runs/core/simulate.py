@@ -204,6 +204,9 @@ def run(case: Case, connection: str, params, sensor_dir=None, progress=False,
     if progress:
         _add_progress_report(model.mbs, f"{case.name}/{connection}", duration)
     solver = exu.MainSolverImplicitSecondOrder()
+    if model.hooks.next_step:     # the hooks choose each step after an accepted one (models.hooks)
+        settings.timeIntegration.adaptiveStepRecoverySteps = 2**31 - 1
+        model.hooks.bind(solver)
     start = time.perf_counter()
 
     def stopped(cause):
