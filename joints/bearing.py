@@ -23,8 +23,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def _reaction(u, f) -> tuple:
-    """-u x f: the moment on the housing of the rotor force f acting at offset u (plain floats)."""
+def reaction_of(u, f) -> tuple:
+    """-u x f: the moment on the housing of the rotor force f acting at offset u (plain floats
+    or exudyn.symbolic values)."""
     fx, fy, fz = f
     return (u[2] * fy - u[1] * fz, u[0] * fz - u[2] * fx, u[1] * fx - u[0] * fy)
 
@@ -37,8 +38,8 @@ class BearingConnector:
     per housing axis [N/m, N s/m]. `index` is the Exudyn object, `offset_sensor` stores the
     rotor's displacement relative to the housing (m, housing frame), and `reaction` is -u x f
     of the latest Python evaluation, for the bus moment (ReactionMoment). For a symbolic law,
-    `recorded` = (u, v, f): the recorded function's argument variables, which hold the
-    arguments of its latest evaluation, and its force expression on them."""
+    `recorded` = (u, v, m): the recorded function's argument variables, which hold the
+    arguments of its latest evaluation, and the expressions of -u x f on them."""
 
     def __init__(self, mbs, bodies, params, position, force, symbolic_force=None, linear=None):
         import exudyn as exu
@@ -76,15 +77,15 @@ class BearingConnector:
                       rot0, rot1, offset):
         f = self.force(u, v)
         self.arguments = (u, v)
-        self.reaction = _reaction(u, f)
+        self.reaction = reaction_of(u, f)
         return [-f[0], -f[1], -f[2], 0.0, 0.0, 0.0]  # the connector expects the restoring force
 
 
 def _record_symbolic(mbs, connector, force):
     """`force` recorded as the connector's symbolic spring function: it is called once, here,
     on symbolic arguments, so it must build its branches with IfThenElse / max, not `if`.
-    Returns the function and (u, v, f): its displacement and velocity variables and the force
-    expression on them."""
+    Returns the function and (u, v, m): its displacement and velocity variables and the
+    reaction moment -u x f on them."""
     from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
     recorded = []
@@ -93,7 +94,7 @@ def _record_symbolic(mbs, connector, force):
     def spring(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness,
                damping, rotJ0, rotJ1, offset):
         f = force(displacement, velocity)
-        recorded.append((displacement, velocity, f))
+        recorded.append((displacement, velocity, reaction_of(displacement, f)))
         return [-f[0], -f[1], -f[2], 0.0, 0.0, 0.0]
 
     function = CreateSymbolicUserFunction(mbs, spring, "springForceTorqueUserFunction", connector)
@@ -135,7 +136,7 @@ class ReactionMoment:
 
     Python connectors: the sum of what each evaluation cached (`reaction`). Symbolic
     connectors: a symbolic load function, run in C++ like them, on their recorded argument
-    variables and force expressions (`recorded`); it gives the Python law's numbers. Built-in
+    variables and moment expressions (`recorded`); it gives the Python law's numbers. Built-in
     connectors run no function whose arguments could be read, so for them `held` is true: the
     moment of the state at the start of each step is computed with the Python law and held
     through the step (`start_step`, called by a pre-step hook). Its impulse lags by one step,
@@ -173,21 +174,21 @@ class ReactionMoment:
             return
         moment = [0.0, 0.0, 0.0]
         for c, (u, v) in zip(self.connectors, states, strict=True):
-            moment = [m + r for m, r in zip(moment, _reaction(u, c.force(u, v)), strict=True)]
+            moment = [m + r for m, r in zip(moment, reaction_of(u, c.force(u, v)), strict=True)]
         if moment != self.moment:
             self.mbs.SetLoadParameter(self.load, "loadVector", moment)
             self.moment = moment
 
 
 def _record_reaction(mbs, recorded):
-    """The symbolic load function -sum u x f over the connectors' `recorded` (u, v, f)."""
+    """The symbolic load function -sum u x f over the connectors' `recorded` (u, v, -u x f)."""
     from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
     # the recorder requires exactly these argument names and their number
     def reaction_moment(mbs, t, loadVector):
         moment = [0.0, 0.0, 0.0]
-        for u, _, f in recorded:
-            moment = [m + r for m, r in zip(moment, _reaction(u, f), strict=True)]
+        for _, _, reaction in recorded:
+            moment = [m + r for m, r in zip(moment, reaction, strict=True)]
         return moment
 
     return CreateSymbolicUserFunction(mbs, reaction_moment, "loadVectorUserFunction", itemTypeName="LoadTorqueVector")

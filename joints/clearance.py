@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 from joints.attachment import Attachment
 from joints.connection import Connection
-from joints.bearing import BearingConnector, ReactionMoment, connector_states, evaluated_states
+from joints.bearing import BearingConnector, ReactionMoment, connector_states, evaluated_states, reaction_of
 from joints.loads import connector_load
 from models.geometry import bearing_center, radial_bearing_positions
 from models.parameters import ParameterError
@@ -162,6 +162,14 @@ class FrictionLaw:
         speed = sqrt(slip_squared)
         return -self.coefficient * friction_factor(speed, self.low, self.high, sym) / upper(speed, self.low)
 
+    def _slip(self, u, v, w, eccentricity, sym):
+        """(n_x, n_y, s_t, s_z, ratio(|s|²)) of a radial contact (radial)."""
+        r = self.radius
+        nx, ny = u[0] / eccentricity, u[1] / eccentricity
+        tangential = (u[0] * v[1] - u[1] * v[0]) / eccentricity + r * w[2]
+        axial = v[2] + r * (w[0] * u[1] - w[1] * u[0]) / eccentricity
+        return nx, ny, tangential, axial, self.ratio(tangential**2 + axial**2, sym)
+
     def radial(self, normal, u, v, w, eccentricity, sym=None):
         """Load on the journal (fx, fy, fz, mx, my, mz; moment about its centre) of a radial
         contact pressed with `normal`, friction included: u, v, w the journal centre's offset,
@@ -174,15 +182,22 @@ class FrictionLaw:
         k = F_n ratio(|s|²), F = -F_n n + k (s_t t + s_z e_z) and the moment R_J n × F =
         R_J k (n_y s_z, -n_x s_z, s_t). Each output references the normal force once and the
         eccentricity as few times as it can: an exudyn.symbolic tree evaluates a shared
-        subexpression at every reference."""
+        subexpression at every reference (so |s|² squares with ** rather than a product)."""
         r = self.radius
-        nx, ny = u[0] / eccentricity, u[1] / eccentricity
-        tangential = (u[0] * v[1] - u[1] * v[0]) / eccentricity + r * w[2]
-        axial = v[2] + r * (w[0] * u[1] - w[1] * u[0]) / eccentricity
-        ratio = self.ratio(tangential * tangential + axial * axial, sym)
+        nx, ny, tangential, axial, ratio = self._slip(u, v, w, eccentricity, sym)
         return (normal * (-nx - ratio * tangential * ny), normal * (-ny + ratio * tangential * nx),
                 normal * ratio * axial, normal * (r * ratio * axial * ny), normal * (-r * ratio * axial * nx),
                 normal * (r * ratio * tangential))
+
+    def radial_reaction(self, normal, u, v, w, eccentricity, sym=None):
+        """-u × F of radial's force F, the moment its reaction adds on the housing
+        (joints.bearing.ReactionMoment), expanded so that each component references the
+        normal force and the ratio once (the cross product of F's components would reference
+        each twice)."""
+        nx, ny, tangential, axial, ratio = self._slip(u, v, w, eccentricity, sym)
+        return (normal * (ratio * (tangential * nx * u[2] - axial * u[1]) - ny * u[2]),
+                normal * (ratio * (axial * u[0] + tangential * ny * u[2]) + nx * u[2]),
+                normal * (ny * u[0] - nx * u[1] - ratio * tangential * (nx * u[0] + ny * u[1])))
 
     def thrust(self, normal, spin, sym=None):
         """Torque about the axis [N m] of the friction at a thrust face pressed with `normal`,
@@ -286,24 +301,31 @@ class ClearanceBearing:
 
     def load_expressions(self, sym, impact_velocities):
         """radial_load of each plane and axial_load on exudyn.symbolic (u, v, w), as
-        force_expressions."""
+        force_expressions, each with the reaction moment -u × f of its force f on the housing:
+        (six load values, three moment values)."""
         law, friction, radial, axial = self.law, self.friction, self.radial_clearance, self.axial_clearance
 
         def radial_load(u, v, w, impact_velocity):
             eccentricity = sym.sqrt(u[0] * u[0] + u[1] * u[1])
             penetration = eccentricity - radial
-            normal = law.expression(sym, penetration, (u[0] * v[0] + u[1] * v[1]) / eccentricity, impact_velocity)
             zero = sym.Real(0.0)
-            return tuple(sym.IfThenElse(penetration > 0.0, value, zero)
-                         for value in friction.radial(normal, u, v, w, eccentricity, sym))
+
+            def touching(values):   # each of `values` where the contact is closed, else zero
+                normal = law.expression(sym, penetration, (u[0] * v[0] + u[1] * v[1]) / eccentricity,
+                                        impact_velocity)
+                return tuple(sym.IfThenElse(penetration > 0.0, value, zero)
+                             for value in values(normal, u, v, w, eccentricity, sym))
+
+            return touching(friction.radial), touching(friction.radial_reaction)
 
         def axial_load(u, v, w):
             (upper, upper_rate), (lower, lower_rate) = axial_gaps(u[2], v[2], axial)
             upper_force = law.expression(sym, upper, upper_rate, impact_velocities[2])
             lower_force = law.expression(sym, lower, lower_rate, impact_velocities[3])
             zero = sym.Real(0.0)
-            return (zero, zero, lower_force - upper_force, zero, zero,
+            load = (zero, zero, lower_force - upper_force, zero, zero,
                     friction.thrust(upper_force + lower_force, w[2], sym))
+            return load, reaction_of(u, load[:3])
 
         return (lambda u, v, w: radial_load(u, v, w, impact_velocities[0]),
                 lambda u, v, w: radial_load(u, v, w, impact_velocities[1]), axial_load)
@@ -455,12 +477,13 @@ def angular_velocities(mbs, connectors) -> list:
 class FrictionalConnector(BearingConnector):
     """A BearingConnector whose law also takes the journal's relative angular velocity w and
     gives a torque: `load(u, v, w)` -> (fx, fy, fz, mx, my, mz) on the journal (housing frame),
-    `expression` the same law on exudyn.symbolic values, recorded once; `normal(u, v)`, its
+    `expression` the same law on exudyn.symbolic values with its reaction moment (load,
+    -u x f; ClearanceBearing.load_expressions), recorded once; `normal(u, v)`, its
     normal force alone (the frictionless law, for the friction power). The connector applies
     the moment as a pair (on the journal and, reversed, on the bus); the force as a
     BearingConnector does, the bus also carrying the reaction -u x f (joints.bearing.ReactionMoment
     reads each evaluation: the Python law's `reaction` and `arguments`, the symbolic one's
-    `recorded` variables and force expressions). `spin` is w as the bearing last queried it (at
+    `recorded` variables and moment expressions). `spin` is w as the bearing last queried it (at
     a step start, FrictionMeter), and `force(u, v)` the law's force there."""
 
     def __init__(self, mbs, bodies, params, position, load, normal, expression=None):
@@ -479,16 +502,16 @@ class FrictionalConnector(BearingConnector):
     def _spring_force(self, mbs, t, item, u, rotation, v, angular_velocity, stiffness, damping,
                       rot0, rot1, offset):
         load = self.load(u, v, angular_velocity)
-        fx, fy, fz = load[:3]
         self.arguments = (u, v)
-        self.reaction = (u[2] * fy - u[1] * fz, u[0] * fz - u[2] * fx, u[1] * fx - u[0] * fy)   # -u x f
+        self.reaction = reaction_of(u, load[:3])
         return [-x for x in load]   # the connector expects the restoring force and torque
 
 
 def _record_load(mbs, connector, load):
-    """`load` (u, v, w -> six exudyn.symbolic values) recorded as the connector's symbolic
-    spring function. Returns the function and (u, v, f): its displacement and velocity
-    variables and the force expressions on them (for joints.bearing.ReactionMoment)."""
+    """`load` (u, v, w -> six exudyn.symbolic values and the three of the reaction moment -u x f)
+    recorded as the connector's symbolic spring function. Returns the function and (u, v, m):
+    its displacement and velocity variables and the reaction moment's expressions on them (for
+    joints.bearing.ReactionMoment)."""
     from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
     recorded = []
@@ -496,8 +519,8 @@ def _record_load(mbs, connector, load):
     # the recorder requires exactly these argument names and their number
     def spring(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness,
                damping, rotJ0, rotJ1, offset):
-        values = load(displacement, velocity, angularVelocity)
-        recorded.append((displacement, velocity, values[:3]))
+        values, reaction = load(displacement, velocity, angularVelocity)
+        recorded.append((displacement, velocity, reaction))
         return [-x for x in values]
 
     function = CreateSymbolicUserFunction(mbs, spring, "springForceTorqueUserFunction", connector)
