@@ -1,6 +1,7 @@
 """Speed of the rotating scan (docs/scan.md, speed): the `scan` case (30 s of steady scanning)
 with each connection, the solver's wall time (model building and metrics excluded), best of N
-(the machine may be shared), against the targets: clearance under 30 s, magnetic under 5 s.
+(the machine may be shared), against the targets: clearance under 30 s, magnetic under 5 s;
+with the process's CPU time of that run (model building included), less disturbed by others' jobs.
 
     python benchmarks/scan.py [--repeat N] [--connection C ...] [--set NAME=VALUE ...]
 
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import time
 import warnings
 
 from models import panel
@@ -31,22 +33,25 @@ def main() -> int:
     panel.reduced_panel(params)
     print(f"machine: {machine()}; load average {os.getloadavg()[0]:.2f}")
     print(f"scan case, {params['scan_duration']:g} s simulated, best of {args.repeat}")
-    print(f"{'connection':10s} {'wall [s]':>8s} {'steps':>7s} {'Newton it.':>10s} {'us/step':>8s} {'target [s]':>10s}")
+    print(f"{'connection':10s} {'wall [s]':>8s} {'CPU [s]':>8s} {'steps':>7s} {'Newton it.':>10s} {'us/step':>8s} "
+          f"{'target [s]':>10s}")
     failed = 0
     for connection in args.connection or ("ideal", "magnetic", "clearance"):
-        best = None
+        best, best_cpu = None, None
         for _ in range(args.repeat):
+            start = time.process_time()
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 result = run(CASES["scan"], connection, params)
             if best is None or result.wall_time_s < best.wall_time_s:
-                best = result
+                best, best_cpu = result, time.process_time() - start
         steps = best.solver["steps"]
         target = TARGETS_S.get(connection)
         met = "" if target is None else (" met" if best.wall_time_s < target else " MISSED")
         failed += met == " MISSED"
-        print(f"{connection:10s} {best.wall_time_s:8.2f} {steps:7d} {best.solver['newton_iterations']:10d} "
-              f"{best.wall_time_s / steps * 1e6:8.0f} {'-' if target is None else f'{target:g}':>10s}{met}", flush=True)
+        print(f"{connection:10s} {best.wall_time_s:8.2f} {best_cpu:8.2f} {steps:7d} "
+              f"{best.solver['newton_iterations']:10d} {best.wall_time_s / steps * 1e6:8.0f} "
+              f"{'-' if target is None else f'{target:g}':>10s}{met}", flush=True)
     print(f"load average after: {os.getloadavg()[0]:.2f}")
     return 1 if failed else 0
 
