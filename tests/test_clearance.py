@@ -198,6 +198,22 @@ def test_friction_law_by_hand():
     assert load == pytest.approx((-100.0, -10.0, 0.0, 0.0, 0.0, -10.0 * 0.025))
 
 
+
+def test_radial_reaction_is_minus_u_cross_the_radial_force():
+    """FrictionLaw.radial_reaction, written with each shared part referenced once, is -u x f of
+    radial's force f, for states in and off the bearing plane."""
+    from joints.bearing import reaction_of
+
+    law = clearance.FrictionLaw(0.1, 1e-4, 1e-2, 0.025)
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        u, v, w = (rng.normal(size=3) * scale for scale in (1e-4, 1e-2, 5.0))
+        eccentricity = math.hypot(u[0], u[1])
+        force = law.radial(80.0, u, v, w, eccentricity)[:3]
+        assert law.radial_reaction(80.0, u, v, w, eccentricity) == pytest.approx(reaction_of(u, force),
+                                                                                 rel=1e-12, abs=1e-18)
+
+
 def test_without_friction_the_bearing_is_the_frictionless_one():
     """bearing_friction = on with friction_coefficient = 0 builds the frictionless connectors: the
     free case's first 0.05 s gives the numbers of the code without friction

@@ -115,3 +115,30 @@ def test_a_run_a_hook_ends_on_purpose_is_a_result_up_to_there():
     assert result.metrics["ended_because"] == "the probe ended it"
     assert result.simulated_time_s == result.metrics["ended_at_s"]
     assert result.sensor_data["bus_angular_velocity"][-1, 0] <= 0.03 + 1e-9
+
+
+def test_with_contact_step_fraction_the_contacts_choose_the_step_after_an_accepted_one(monkeypatch):
+    """After an accepted step the next is the fraction of what the contacts allowed at its end
+    (the fixed step where they allow the long one; the last step is cut to the end time); with
+    fraction 0 Exudyn's adaptive step stays."""
+    from joints import clearance
+    from runs.core.simulate import run
+
+    params = resolve({"free_duration": 0.05, "panel_model": "rigid"})
+    assert assemble(CASES["free"], "clearance", params).hooks.next_step == []
+    attempts = []
+    check = clearance._StepControl.check
+
+    def logged(self, t, step, states):
+        result = check(self, t, step, states)
+        attempts.append((t, step, result[0] == 0.0, self.allowed))
+        return result
+
+    monkeypatch.setattr(clearance._StepControl, "check", logged)
+    run(CASES["free"], "clearance", {**params, "contact_step_fraction": 0.9})
+    long_step = params["step_size"]
+    followed = [(allowed, attempts[k + 1][1]) for k, (_, _, accepted, allowed) in enumerate(attempts[:-1])
+                if accepted and attempts[k + 1][0] < 0.05 * (1.0 - 1e-12)]
+    assert any(allowed < long_step for allowed, _ in followed), "no step near contact"
+    for allowed, step in followed:
+        assert step == pytest.approx(0.9 * allowed if allowed < long_step else long_step, rel=1e-12)
