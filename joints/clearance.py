@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 from joints.attachment import Attachment
 from joints.connection import Connection
-from joints.bearing import BearingConnector, ReactionMoment, connector_states, evaluated_states
+from joints.bearing import BearingConnector, ReactionMoment, connector_states, evaluated_states, reaction_of
 from joints.loads import connector_load
 from models.geometry import bearing_center, radial_bearing_positions
 from models.parameters import ParameterError
@@ -162,6 +162,14 @@ class FrictionLaw:
         speed = sqrt(slip_squared)
         return -self.coefficient * friction_factor(speed, self.low, self.high, sym) / upper(speed, self.low)
 
+    def _slip(self, u, v, w, eccentricity, sym):
+        """(n_x, n_y, s_t, s_z, ratio(|s|²)) of a radial contact (radial)."""
+        r = self.radius
+        nx, ny = u[0] / eccentricity, u[1] / eccentricity
+        tangential = (u[0] * v[1] - u[1] * v[0]) / eccentricity + r * w[2]
+        axial = v[2] + r * (w[0] * u[1] - w[1] * u[0]) / eccentricity
+        return nx, ny, tangential, axial, self.ratio(tangential**2 + axial**2, sym)
+
     def radial(self, normal, u, v, w, eccentricity, sym=None):
         """Load on the journal (fx, fy, fz, mx, my, mz; moment about its centre) of a radial
         contact pressed with `normal`, friction included: u, v, w the journal centre's offset,
@@ -174,15 +182,22 @@ class FrictionLaw:
         k = F_n ratio(|s|²), F = -F_n n + k (s_t t + s_z e_z) and the moment R_J n × F =
         R_J k (n_y s_z, -n_x s_z, s_t). Each output references the normal force once and the
         eccentricity as few times as it can: an exudyn.symbolic tree evaluates a shared
-        subexpression at every reference."""
+        subexpression at every reference (so |s|² squares with ** rather than a product)."""
         r = self.radius
-        nx, ny = u[0] / eccentricity, u[1] / eccentricity
-        tangential = (u[0] * v[1] - u[1] * v[0]) / eccentricity + r * w[2]
-        axial = v[2] + r * (w[0] * u[1] - w[1] * u[0]) / eccentricity
-        ratio = self.ratio(tangential * tangential + axial * axial, sym)
+        nx, ny, tangential, axial, ratio = self._slip(u, v, w, eccentricity, sym)
         return (normal * (-nx - ratio * tangential * ny), normal * (-ny + ratio * tangential * nx),
                 normal * ratio * axial, normal * (r * ratio * axial * ny), normal * (-r * ratio * axial * nx),
                 normal * (r * ratio * tangential))
+
+    def radial_reaction(self, normal, u, v, w, eccentricity, sym=None):
+        """-u × F of radial's force F, the moment its reaction adds on the housing
+        (joints.bearing.ReactionMoment), expanded so that each component references the
+        normal force and the ratio once (the cross product of F's components would reference
+        each twice)."""
+        nx, ny, tangential, axial, ratio = self._slip(u, v, w, eccentricity, sym)
+        return (normal * (ratio * (tangential * nx * u[2] - axial * u[1]) - ny * u[2]),
+                normal * (ratio * (axial * u[0] + tangential * ny * u[2]) + nx * u[2]),
+                normal * (ny * u[0] - nx * u[1] - ratio * tangential * (nx * u[0] + ny * u[1])))
 
     def thrust(self, normal, spin, sym=None):
         """Torque about the axis [N m] of the friction at a thrust face pressed with `normal`,
@@ -286,24 +301,31 @@ class ClearanceBearing:
 
     def load_expressions(self, sym, impact_velocities):
         """radial_load of each plane and axial_load on exudyn.symbolic (u, v, w), as
-        force_expressions."""
+        force_expressions, each with the reaction moment -u × f of its force f on the housing:
+        (six load values, three moment values)."""
         law, friction, radial, axial = self.law, self.friction, self.radial_clearance, self.axial_clearance
 
         def radial_load(u, v, w, impact_velocity):
             eccentricity = sym.sqrt(u[0] * u[0] + u[1] * u[1])
             penetration = eccentricity - radial
-            normal = law.expression(sym, penetration, (u[0] * v[0] + u[1] * v[1]) / eccentricity, impact_velocity)
             zero = sym.Real(0.0)
-            return tuple(sym.IfThenElse(penetration > 0.0, value, zero)
-                         for value in friction.radial(normal, u, v, w, eccentricity, sym))
+
+            def touching(values):   # each of `values` where the contact is closed, else zero
+                normal = law.expression(sym, penetration, (u[0] * v[0] + u[1] * v[1]) / eccentricity,
+                                        impact_velocity)
+                return tuple(sym.IfThenElse(penetration > 0.0, value, zero)
+                             for value in values(normal, u, v, w, eccentricity, sym))
+
+            return touching(friction.radial), touching(friction.radial_reaction)
 
         def axial_load(u, v, w):
             (upper, upper_rate), (lower, lower_rate) = axial_gaps(u[2], v[2], axial)
             upper_force = law.expression(sym, upper, upper_rate, impact_velocities[2])
             lower_force = law.expression(sym, lower, lower_rate, impact_velocities[3])
             zero = sym.Real(0.0)
-            return (zero, zero, lower_force - upper_force, zero, zero,
+            load = (zero, zero, lower_force - upper_force, zero, zero,
                     friction.thrust(upper_force + lower_force, w[2], sym))
+            return load, reaction_of(u, load[:3])
 
         return (lambda u, v, w: radial_load(u, v, w, impact_velocities[0]),
                 lambda u, v, w: radial_load(u, v, w, impact_velocities[1]), axial_load)
@@ -325,8 +347,8 @@ class ClearanceBearing:
 
     def record_step(self, gaps, t):
         """Update the memory with the `gaps` (as gaps() returns them) of the state at time `t`."""
-        for index, (penetration, rate) in enumerate(gaps):
-            force = self.law.force(penetration, rate, self.memory.approach[index])
+        for index, (penetration, rate) in enumerate(gaps):   # a free contact has no force to record
+            force = self.law.force(penetration, rate, self.memory.approach[index]) if penetration > 0.0 else 0.0
             self.memory.update(index, penetration, rate, force, t)
 
     def summary(self) -> dict:
@@ -393,13 +415,13 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
     meter = FrictionMeter(connectors) if bearing.friction is not None else None
     watch = (WhirlWatch(params["clearance_whip_whirl_ratio"], params["clearance_whip_min_spin"],
                         params["clearance_whip_duration"]) if meter is not None else None)
-    start_of_step = exu.ConfigurationType.StartOfStep
 
     def pre_step(mbs_, t):
-        """The contacts' hook, then with friction the friction meter and the whirl watch."""
+        """The contacts' hook, then with friction the friction meter and the whirl watch (not
+        for a redone step: the same start state)."""
         running = contact.pre_step(mbs_, t)
-        if meter is not None:
-            t0 = mbs_.systemData.GetTime(start_of_step)
+        if meter is not None and not contact.redone:
+            t0 = contact.start
             loaded = contact.loaded()
             meter.start_step(mbs_, t0, contact.states, loaded)
             if watch.update(t0, *contact.states[0], connectors[0].spin[2], loaded[0]):
@@ -438,6 +460,7 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
                       keep=(*impact_velocities, *(c.symbolic for c in connectors if c.symbolic is not None)),
                       pre_step=(pre_step if meter is not None else contact.pre_step,),
                       post_newton=(contact.post_newton,), bearing_load=bearing_load,
+                      next_step=(contact.next_step,) if params["contact_step_fraction"] > 0.0 else (),
                       ended=lambda: watch.found if watch is not None else None)
 
 
@@ -454,12 +477,13 @@ def angular_velocities(mbs, connectors) -> list:
 class FrictionalConnector(BearingConnector):
     """A BearingConnector whose law also takes the journal's relative angular velocity w and
     gives a torque: `load(u, v, w)` -> (fx, fy, fz, mx, my, mz) on the journal (housing frame),
-    `expression` the same law on exudyn.symbolic values, recorded once; `normal(u, v)`, its
+    `expression` the same law on exudyn.symbolic values with its reaction moment (load,
+    -u x f; ClearanceBearing.load_expressions), recorded once; `normal(u, v)`, its
     normal force alone (the frictionless law, for the friction power). The connector applies
     the moment as a pair (on the journal and, reversed, on the bus); the force as a
     BearingConnector does, the bus also carrying the reaction -u x f (joints.bearing.ReactionMoment
     reads each evaluation: the Python law's `reaction` and `arguments`, the symbolic one's
-    `recorded` variables and force expressions). `spin` is w as the bearing last queried it (at
+    `recorded` variables and moment expressions). `spin` is w as the bearing last queried it (at
     a step start, FrictionMeter), and `force(u, v)` the law's force there."""
 
     def __init__(self, mbs, bodies, params, position, load, normal, expression=None):
@@ -478,16 +502,16 @@ class FrictionalConnector(BearingConnector):
     def _spring_force(self, mbs, t, item, u, rotation, v, angular_velocity, stiffness, damping,
                       rot0, rot1, offset):
         load = self.load(u, v, angular_velocity)
-        fx, fy, fz = load[:3]
         self.arguments = (u, v)
-        self.reaction = (u[2] * fy - u[1] * fz, u[0] * fz - u[2] * fx, u[1] * fx - u[0] * fy)   # -u x f
+        self.reaction = reaction_of(u, load[:3])
         return [-x for x in load]   # the connector expects the restoring force and torque
 
 
 def _record_load(mbs, connector, load):
-    """`load` (u, v, w -> six exudyn.symbolic values) recorded as the connector's symbolic
-    spring function. Returns the function and (u, v, f): its displacement and velocity
-    variables and the force expressions on them (for joints.bearing.ReactionMoment)."""
+    """`load` (u, v, w -> six exudyn.symbolic values and the three of the reaction moment -u x f)
+    recorded as the connector's symbolic spring function. Returns the function and (u, v, m):
+    its displacement and velocity variables and the reaction moment's expressions on them (for
+    joints.bearing.ReactionMoment)."""
     from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
     recorded = []
@@ -495,8 +519,8 @@ def _record_load(mbs, connector, load):
     # the recorder requires exactly these argument names and their number
     def spring(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness,
                damping, rotJ0, rotJ1, offset):
-        values = load(displacement, velocity, angularVelocity)
-        recorded.append((displacement, velocity, values[:3]))
+        values, reaction = load(displacement, velocity, angularVelocity)
+        recorded.append((displacement, velocity, reaction))
         return [-x for x in values]
 
     function = CreateSymbolicUserFunction(mbs, spring, "springForceTorqueUserFunction", connector)
@@ -547,14 +571,12 @@ class FrictionMeter:
         self.last = None            # (time, power) at the start of the last step
 
     def start_step(self, mbs, t0, states, touching) -> None:
-        """At the start of the step from t0, with the connectors' (u, v) `states` and whether
-        each is `touching` (only those can rub)."""
-        if any(touching):
-            spins = angular_velocities(mbs, self.connectors)
-            for connector, spin in zip(self.connectors, spins, strict=True):
-                connector.spin = spin
-        if self.last is not None and self.last[0] == t0:
-            return                  # a redone step
+        """At the start of the step from t0 (once: a redone step starts from the same state),
+        with the connectors' (u, v) `states` and whether each is `touching` (only those can rub,
+        and only their spins are queried)."""
+        rubbing = [c for c, touches in zip(self.connectors, touching, strict=True) if touches]
+        for connector, spin in zip(rubbing, angular_velocities(mbs, rubbing), strict=True):
+            connector.spin = spin
         power = 0.0
         for connector, (u, v), rubbing in zip(self.connectors, states, touching, strict=True):
             if rubbing:
@@ -565,9 +587,6 @@ class FrictionMeter:
         if self.last is not None:
             self.work -= 0.5 * (power + self.last[1]) * (t0 - self.last[0])
         self.last = (t0, power)
-
-
-STEP_CONTROL = "step_size in free flight, contact_steps_per_impact per contact"
 
 
 STEP_CONTROL = "step_size in free flight, contact_steps_per_impact per contact"
@@ -589,8 +608,9 @@ class ContactSteps:
     that has them (this bearing; a magnetic bearing's touchdown bearing). `pre_step` updates
     the memory from the state at the step start, sets the symbolic `impact_velocities`, and
     keeps that state in `states` (with its `gaps`) for the connection's other hooks;
-    `post_newton` redoes a step longer than the contacts allow. `long_step`: the step far from
-    contact (default step_size)."""
+    `post_newton` redoes a step longer than the contacts allow; a redone step starts from the
+    same state, so its pre-step hook (`redone`) has nothing to update. `long_step`: the step
+    far from contact (default step_size)."""
 
     def __init__(self, bearing: ClearanceBearing, connectors, params, impact_velocities=(), long_step=None):
         import exudyn as exu
@@ -598,19 +618,23 @@ class ContactSteps:
         self.bearing, self.connectors, self.impact_velocities = bearing, connectors, impact_velocities
         self.step = _StepControl(bearing, params, long_step)
         self.states = self.gaps = None
+        self.start, self.redone = None, False    # the step's start time; whether it is a redone step
         self._start_of_step = exu.ConfigurationType.StartOfStep
 
     def pre_step(self, mbs, t) -> bool:
-        self.states, self.gaps = self.step.start(mbs.systemData.GetTime(self._start_of_step),
-                                                 lambda: connector_states(mbs, self.connectors))
+        t0 = mbs.systemData.GetTime(self._start_of_step)
+        self.redone = t0 == self.start
+        if self.redone:     # the same start state: the memory and δ̇⁻ are those already set
+            return self.step.failure is None
+        self.start = t0
+        self.states, self.gaps = self.step.start(t0, lambda: connector_states(mbs, self.connectors))
         if self.impact_velocities:    # the symbolic law reads each contact's δ̇⁻ from a named value
             for variable, value in zip(self.impact_velocities, self.bearing.memory.approach, strict=True):
                 variable.SetValue(value)
         return self.step.failure is None   # False stops the solver
 
     def post_newton(self, mbs, t):
-        step = t - mbs.systemData.GetTime(self._start_of_step)
-        return self.step.check(t, step, evaluated_states(mbs, self.connectors))
+        return self.step.check(t, t - self.start, evaluated_states(mbs, self.connectors))
 
     def loaded(self) -> tuple:
         """Per connector, whether a contact of it is closed at the step start."""
@@ -620,6 +644,9 @@ class ContactSteps:
     def problem(self):
         return self.step.failure
 
+    def next_step(self, largest):
+        return self.step.next_step(largest)
+
 
 class _StepControl:
     """Generalized-alpha with steps that resolve each contact: during an impact (one Hertz
@@ -628,7 +655,11 @@ class _StepControl:
     `contact_steps_per_period` per period of vibration about the current penetration; in free
     flight at most half the time the closest gap needs to close, and `step_size` far from
     contact. A step longer than that is repeated with the shorter one (Exudyn's recommended
-    step size after Newton); the impact memory is updated at the start of every step, i.e.
+    step size after Newton, `contact_step_fraction` f of the allowed one if f > 0). With f > 0
+    the step after an accepted one is f times what the contacts allow at its end (`next_step`,
+    models.hooks), instead of Exudyn's adaptive step that doubles every 10 steps: in lasting
+    contact that doubled step is rejected, and the redone ones, cut to 3/4 of the step tried,
+    stay below the allowed. The impact memory is updated at the start of every step, i.e.
     once per accepted step. The state and gaps of a step that `check` accepts are kept for
     the start of the next one: it is the same state, and querying it again costs a tenth of a
     compiled run."""
@@ -640,8 +671,10 @@ class _StepControl:
         self.steps_per_impact = params["contact_steps_per_impact"]
         self.steps_per_period = params["contact_steps_per_period"]
         self.penetration_limit = params["contact_penetration_limit"]
+        self.fraction = params["contact_step_fraction"]
         self.failure = None
         self.accepted = (None, None, None)   # (end time, connector states, gaps) of the last step
+        self.allowed = self.long_step         # the step the contacts allow after the last one
         law = bearing.law
         # a contact's impact velocity is held while it lasts: its duration is computed once
         self._impact_duration = functools.lru_cache(maxsize=256)(
@@ -685,9 +718,14 @@ class _StepControl:
         gaps = self.bearing.gaps(states[:2], states[2])
         allowed = self.allowed_step(gaps, t)
         if step > 1.000001 * allowed:
-            return [10.0, allowed]
-        self.accepted = (t, states, gaps)
+            return [10.0, allowed * (self.fraction or 1.0)]
+        self.accepted, self.allowed = (t, states, gaps), allowed
         return [0.0, -1.0]
+
+    def next_step(self, largest):
+        """The step after an accepted one (f > 0): `largest`, Exudyn's fixed step, where the
+        contacts allow the long step, else f times what they allow."""
+        return largest if self.allowed >= self.long_step else min(largest, self.fraction * self.allowed)
 
     def problem(self):
         return self.failure
