@@ -30,7 +30,7 @@ from joints.attachment import Attachment
 from joints.clearance import (STEP_CONTROL, ClearanceBearing, ContactSteps, FrictionalConnector, FrictionMeter,
                               WhirlWatch, angular_velocities, impact_velocity_variables)
 from joints.connection import Connection
-from joints.bearing import BearingConnector, ReactionMoment, connector_states
+from joints.bearing import BearingConnector, ReactionMoment, connector_states, reaction_of
 from joints.loads import connector_load
 from models.geometry import bearing_center, radial_bearing_positions
 from models.hooks import combine_post_newton
@@ -277,7 +277,8 @@ class BearingLaw:
     (u, v), and its symbolic twin `contact_expression`). With the touchdown bearing's friction,
     `load` and `load_expression` give the six-component load of a FrictionalConnector: the
     magnetic force plus the touchdown bearing's load (`contact_load`, of (u, v, w), and
-    `contact_load_expression`), whose `force` stays the normal part (for the friction power)."""
+    `contact_load_expression`, which also gives the reaction moment -u × f of the whole force),
+    whose `force` stays the normal part (for the friction power)."""
 
     def __init__(self, components, law: AxisLaw, pair, loop: int, inputs: LawInputs, contact=None,
                  contact_expression=None, contact_load=None, contact_load_expression=None):
@@ -326,8 +327,9 @@ class BearingLaw:
         import exudyn as exu
 
         f = self._magnetic(u, v, exu.symbolic)
-        load = self.contact_load_expression(u, v, w)
-        return (*(a + b for a, b in zip(f, load[:3], strict=True)), *load[3:])
+        load, reaction = self.contact_load_expression(u, v, w)
+        return ((*(a + b for a, b in zip(f, load[:3], strict=True)), *load[3:]),
+                tuple(a + b for a, b in zip(reaction_of(u, f), reaction, strict=True)))
 
 
 def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
