@@ -299,7 +299,8 @@ def test_bench_command_prints_its_table():
     assert rows["floor"][1] == "builtin*" and rows["floor"][8] == "1.00"       # the floor against itself
     for connection in CONNECTIONS:
         phases, total = [float(v) for v in rows[connection][2:7]], float(rows[connection][7])
-        assert sum(phases) == pytest.approx(total, abs=0.02) and float(rows[connection][9]) > 0.0, connection
+        # six numbers printed to 0.01 s: their rounding adds up to 6 x 0.005 s
+        assert sum(phases) == pytest.approx(total, abs=0.03) and float(rows[connection][9]) > 0.0, connection
     assert "wall/builtin" in solver
     lines = solver.splitlines()
     table = lines[next(i for i, line in enumerate(lines) if line.startswith("connection ")) + 1:]
