@@ -42,6 +42,10 @@ def _fmt(value, digits=3) -> str:
     return f"{value:.{digits}g}" if 1e-3 <= abs(value) < 1e4 else f"{value:.{digits - 1}e}"
 
 
+def _times(count: int) -> str:
+    return "once" if count == 1 else f"{count} times"
+
+
 def _contact_onsets(folder: Path, start: float, end: float = math.inf) -> int | None:
     """Contact onsets of the journal in [start, end] from the sampled contact_force sensor."""
     path = folder / "sensors" / "contact_force.txt"
@@ -225,8 +229,8 @@ def _drive_comparison(summaries, out: Path) -> list[str]:
                 (p, p_onsets), (c, c_onsets) = pair["prescribed"], pair["controlled"]
                 rattle = ""
                 if p_onsets is not None:
-                    rattle = (f"; after it the journal touches {p_onsets} times (prescribed) and {c_onsets} times "
-                              "(controlled)")
+                    rattle = (f"; after it the journal touches {_times(p_onsets)} (prescribed) and "
+                              f"{_times(c_onsets)} (controlled)")
                 findings.append(
                     f"- {prescribed}, {connection}: largest camera error "
                     f"{_fmt(p['camera_attitude_error_max_deg'])} deg "
