@@ -3,7 +3,6 @@ theory, a steady load, the geometric tilt limit, and conservation in the free ca
 import json
 import math
 from pathlib import Path
-from types import SimpleNamespace
 
 import exudyn as exu
 import exudyn.itemInterface as items
@@ -16,8 +15,6 @@ from conftest import journal_model
 from joints import clearance
 from joints.clearance import contact_law, hertz_impact, hertz_stiffness, ln_force, material_compliance
 from models import momentum
-from models.geometry import bearing_center
-from models.hooks import StepHooks
 from models.parameters import resolve
 from models.satellite import bus_inertia, bus_node_position, camera_inertia, rigid_panel_inertia
 from runs.core.cases import CASES
@@ -56,10 +53,10 @@ def test_hysteresis_loop_dissipates_the_ln_energy():
     assert dissipated == pytest.approx(2 * 0.75 * (1 - e**2) * k * depths[-1]**2.5 / 2.5, rel=1e-6)
 
 
-def _journal_model(params, velocity=(0.0, 0.0, 0.0), load=None):
+def _journal_model(params, velocity=(0.0, 0.0, 0.0), load=None, spin=0.0):
     """The journal in its housing on the clearance bearing: both support planes touch together
     (stiffness 2K)."""
-    return journal_model(clearance.attach, params, velocity, load)
+    return journal_model(clearance.attach, params, velocity, load, spin)
 
 
 def _simulate(mbs, attachment, params, duration):
@@ -233,28 +230,13 @@ def _spinning_journal(params, velocity, spin, duration):
     """The journal of _journal_model, spinning at `spin` about the axis and moving at
     `velocity`, simulated for `duration`: (kinetic energy at the start and the end [J], the
     summary, the journal offset sensor)."""
-    system = exu.SystemContainer()
-    mbs = system.AddSystem()
-    housing = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, 0.0], inertia=eu.InertiaCuboid(1e9 / 8.0, [2.0] * 3),
-                                  nodeType=exu.NodeType.RotationEulerParameters)
-    centre = bearing_center(params)
-    inertia = eu.InertiaSphere(params["camera_mass"], 0.05)
-    journal = mbs.CreateRigidBody(referencePosition=list(centre), initialVelocity=list(velocity),
-                                  initialAngularVelocity=[0.0, 0.0, spin], inertia=inertia,
-                                  nodeType=exu.NodeType.RotationEulerParameters)
-    bodies = SimpleNamespace(bus=housing, bus_node=mbs.GetObject(housing)["nodeNumber"], bus_origin=np.zeros(3),
-                             camera=journal)
-    attachment = clearance.attach(mbs, bodies, {**params, "camera_centroid": tuple(centre)})
-    hooks = StepHooks()
-    hooks.add(attachment)
-    hooks.install(mbs)
-    node = mbs.GetObject(journal)["nodeNumber"]
-    sensors = [mbs.AddSensor(items.SensorNode(nodeNumber=node, storeInternal=True, writeToFile=False,
-                                              outputVariableType=variable))
-               for variable in (exu.OutputVariableType.Velocity, exu.OutputVariableType.AngularVelocity)]
+    _, mbs, attachment, speed = _journal_model(params, velocity, spin=spin)
+    rate = mbs.AddSensor(items.SensorNode(nodeNumber=mbs.GetObject(1)["nodeNumber"], storeInternal=True,
+                                          writeToFile=False, outputVariableType=exu.OutputVariableType.AngularVelocity))
     mbs.Assemble()
     summary = _simulate(mbs, attachment, params, duration)
-    v, w = (mbs.GetSensorStoredData(s)[:, 1:4] for s in sensors)
+    v, w = (mbs.GetSensorStoredData(s)[:, 1:4] for s in (speed, rate))
+    inertia = eu.InertiaSphere(params["camera_mass"], 0.05)
     energy = 0.5 * inertia.Mass() * np.sum(v**2, axis=1) + 0.5 * np.einsum("ti,ij,tj->t", w, inertia.Inertia(), w)
     return energy, summary, mbs.GetSensorStoredData(attachment.sensors["journal_radial_lower_offset"])
 
@@ -319,21 +301,7 @@ def test_a_journal_in_dry_whip_ends_the_run_as_a_result():
     whip, about 29 ms after it was thrown): the watch ends the run 5 ms into it, with the reason."""
     params = resolve({"bearing_friction": "on", "friction_coefficient": 0.1, "restitution": 0.5,
                       "clearance_whip_duration": 0.005})
-    system = exu.SystemContainer()
-    mbs = system.AddSystem()
-    housing = mbs.CreateRigidBody(referencePosition=[0.0, 0.0, 0.0], inertia=eu.InertiaCuboid(1e9 / 8.0, [2.0] * 3),
-                                  nodeType=exu.NodeType.RotationEulerParameters)
-    centre = bearing_center(params)
-    journal = mbs.CreateRigidBody(referencePosition=list(centre), initialVelocity=[0.05, 0.0, 0.0],
-                                  initialAngularVelocity=[0.0, 0.0, 20.0], inertia=eu.InertiaSphere(30.0, 0.05),
-                                  nodeType=exu.NodeType.RotationEulerParameters)
-    bodies = SimpleNamespace(bus=housing, bus_node=mbs.GetObject(housing)["nodeNumber"], bus_origin=np.zeros(3),
-                             camera=journal)
-    attachment = clearance.attach(mbs, bodies, {**params, "camera_centroid": tuple(centre)})
-    hooks = StepHooks()
-    hooks.add(attachment)
-    hooks.install(mbs)
-    mbs.Assemble()
+    _, mbs, attachment, _ = _journal_model(params, (0.05, 0.0, 0.0), spin=20.0)
     solver = exu.MainSolverImplicitSecondOrder()
     solver.SolveSystem(mbs, solver_settings({**params, **attachment.solver}, 0.1))
     assert attachment.ended() is not None and "dry whip" in attachment.ended()
