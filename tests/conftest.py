@@ -1,5 +1,5 @@
-"""Helpers shared by the tests: the command line in a subprocess, the short and heavy-bus
-parameter sets, and a journal in a housing held by a connection. Tests import them with
+"""Helpers shared by the tests: the command line in a subprocess and what a refusal looks
+like, the short and heavy-bus parameter sets, and a journal in a housing held by a connection. Tests import them with
 `from conftest import ...`."""
 import subprocess
 import sys
@@ -28,6 +28,13 @@ def runs(*args, env=None, timeout=300) -> subprocess.CompletedProcess:
     """`python -m runs ARGS` from the repository, as a user types it; the timeout only ends a hang."""
     return subprocess.run([sys.executable, "-m", "runs", *args], cwd=ROOT, capture_output=True, text=True,
                           env=env, timeout=timeout)
+
+
+def assert_refused(result: subprocess.CompletedProcess, message: str = "") -> None:
+    """A refused command: exit 2, one line on stderr holding `message`, no traceback."""
+    assert result.returncode == 2, result.stderr
+    assert len(result.stderr.splitlines()) == 1 and message in result.stderr, result.stderr
+    assert "Traceback" not in result.stderr
 
 
 def journal_model(attach, params, velocity=(0.0, 0.0, 0.0), load=None, spin=0.0):

@@ -13,7 +13,7 @@ import exudyn.utilities as eu
 import numpy as np
 import pytest
 from scipy.optimize import brentq
-from conftest import journal_model, runs
+from conftest import assert_refused, journal_model, runs
 
 from joints import amb, clearance, magnetic
 from joints.bearing import BearingConnector
@@ -278,6 +278,5 @@ def test_the_dropped_rotor_whirls_as_its_friction_says(friction):
 ])
 def test_bad_input_is_one_line(tmp_path, arguments, message):
     result = runs(*arguments, "--out", str(tmp_path))
-    assert result.returncode == 2, result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1 and message in result.stderr
+    assert_refused(result, message)
     assert not list(tmp_path.iterdir())

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from matplotlib.colors import to_rgb
 
-from conftest import ROOT, SHORT_ARGS, runs
+from conftest import ROOT, SHORT_ARGS, assert_refused, runs
 from joints import CONNECTIONS
 
 
@@ -85,9 +85,7 @@ def test_existing_run_is_kept(finished):
 ])
 def test_bad_input_is_one_line(tmp_path, args, message):
     result = runs(*args, "--out", str(tmp_path))
-    assert result.returncode == 2
-    assert message in result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    assert_refused(result, message)
     assert not any(tmp_path.iterdir())
 
 

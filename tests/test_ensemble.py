@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import runs, runs_on_mpi
+from conftest import assert_refused, runs, runs_on_mpi
 
 from models.parameters import ParameterError, resolve
 from runs import api
@@ -151,9 +151,7 @@ def test_deterministic_magnetic_run_stays_within_the_perturbation(tmp_path):
 ])
 def test_bad_ensemble_input_is_one_line(tmp_path, args, message):
     result = runs(*args, "--out", str(tmp_path / "out"))
-    assert result.returncode == 2, result.stdout
-    assert message in result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    assert_refused(result, message)
     assert not (tmp_path / "out").exists()
 
 

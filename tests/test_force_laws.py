@@ -13,7 +13,7 @@ import exudyn.utilities as eu
 import numpy as np
 import pytest
 
-from conftest import HEAVY_BUS, SHORT, runs
+from conftest import HEAVY_BUS, SHORT, assert_refused, runs
 from joints import CONNECTIONS, clearance, magnetic
 from joints.bearing import BearingConnector, connector_states, evaluated_states
 from joints.clearance import CONTACTS, ClearanceBearing, parameter_problems
@@ -272,8 +272,7 @@ def test_clearance_refuses_builtin():
     with pytest.raises(ParameterError, match="force_law = builtin"):
         assemble(CASES["free"], "clearance", params)
     result = runs("free", "--connection", "clearance", "--set", "force_law=builtin")
-    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1
-    assert "force_law = builtin" in result.stderr and "Traceback" not in result.stderr
+    assert_refused(result, "force_law = builtin")
 
 
 @pytest.mark.slow

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import runs
+from conftest import assert_refused, runs
 
 from joints import amb
 from joints.magnetic import notch_settings
@@ -101,8 +101,7 @@ def test_force_on_the_bus_is_the_rigid_rotors_with_and_without_the_notch(scans):
 ])
 def test_bad_notch_settings_are_refused(tmp_path, setting, message):
     result = runs("scan_notch", "--out", str(tmp_path), "--set", setting)
-    assert result.returncode == 2, result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1 and message in result.stderr
+    assert_refused(result, message)
     assert not any(tmp_path.iterdir())
 
 

@@ -139,9 +139,8 @@ def test_render_still_and_panel_contour(run_folder, tmp_path):
 
 def test_view_without_display_is_one_line(run_folder):
     result = runs("view", str(run_folder))
-    assert result.returncode == 2
-    assert result.stderr.startswith("error: no display:") and "python -m runs render" in result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    conftest.assert_refused(result, "python -m runs render")
+    assert result.stderr.startswith("error: no display:")
 
 
 @pytest.mark.parametrize("args, message", [
@@ -152,8 +151,7 @@ def test_view_without_display_is_one_line(run_folder):
 ])
 def test_bad_render_input_is_one_line(run_folder, tmp_path, args, message):
     result = runs("render", str(run_folder), "--out", str(tmp_path), *args)
-    assert result.returncode == 2 and message in result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    conftest.assert_refused(result, message)
 
 
 def test_render_of_a_folder_that_is_no_run(tmp_path):

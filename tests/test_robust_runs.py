@@ -10,7 +10,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from conftest import SHORT, SHORT_ARGS, runs
+from conftest import SHORT, SHORT_ARGS, assert_refused, runs
 from joints import magnetic
 from models.parameters import parse_toml, resolve
 from runs.core import simulate
@@ -28,9 +28,8 @@ def summaries(folder):
 
 def test_unknown_case_is_one_line(tmp_path):
     result = runs("fre", "--out", str(tmp_path))
-    assert result.returncode == 2
+    assert_refused(result)
     assert result.stderr.startswith("error: unknown case or command 'fre'; did you mean 'free'? Cases: free")
-    assert len(result.stderr.splitlines()) == 1
 
 
 @pytest.fixture
@@ -235,6 +234,5 @@ def test_diverging_magnetic_bearing_stops_at_the_excursion_limit(tmp_path, capsy
 def test_nonsense_input_is_refused_at_once(tmp_path, case, setting, message):
     out = tmp_path / "results"
     result = runs(case, "--connection", "magnetic", "--out", str(out), "--set", setting)
-    assert result.returncode == 2
-    assert len(result.stderr.splitlines()) == 1 and result.stderr.startswith(message), result.stderr
-    assert "Traceback" not in result.stderr and not out.exists()
+    assert_refused(result)
+    assert result.stderr.startswith(message) and not out.exists(), result.stderr

@@ -4,11 +4,10 @@ cases against independent numbers: momentum in a free spin-up, the bus's counter
 unbalance reactions U_s Ω² and U_d Ω², a controlled bus that holds, and a maneuver tracked with
 the error the control bandwidth predicts."""
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from conftest import assert_refused, runs
 from scipy.integrate import solve_ivp
 
 from models import scan
@@ -221,11 +220,7 @@ def test_a_torque_limit_too_small_is_a_result_not_an_error():
 ])
 def test_bad_scan_input_is_one_line_and_exit_2(setting, message):
     case = "free" if setting.startswith("drive") else "scan"
-    result = subprocess.run([sys.executable, "-m", "runs", case, "--connection", "ideal", "--set", setting],
-                            capture_output=True, text=True)
-    assert result.returncode == 2, result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1 and message in result.stderr
-    assert "Traceback" not in result.stderr
+    assert_refused(runs(case, "--connection", "ideal", "--set", setting), message)
 
 
 def test_friction_acts_outside_the_papers_cases_only():

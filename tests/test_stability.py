@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import runs
+from conftest import assert_refused, runs
 
 from joints import amb
 from models.parameters import resolve
@@ -148,6 +148,4 @@ def test_stability_command_writes_its_review(tmp_path):
 ])
 def test_stability_command_refuses_bad_input(tmp_path, setting, message):
     result = runs("stability", "--out", str(tmp_path), "--set", setting)
-    assert result.returncode == 2, result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1 and message in result.stderr
-    assert "Traceback" not in result.stderr
+    assert_refused(result, message)

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import ROOT, SHORT, SHORT_ARGS, runs, runs_on_mpi
+from conftest import ROOT, SHORT, SHORT_ARGS, assert_refused, runs, runs_on_mpi
 from joints.magnetic import stability_problems
 from models.parameters import ParameterError, resolve
 from runs.sweeps import studies
@@ -102,7 +102,7 @@ def test_killed_sweep_resumes_only_the_missing_points(tmp_path):
     assert 2 <= done < 6, "the sweep was not stopped halfway"
 
     result = runs(*args)
-    assert result.returncode == 2 and "--resume" in result.stderr and len(result.stderr.splitlines()) == 1
+    assert_refused(result, "--resume")
 
     result = runs(*args, "--resume")
     assert result.returncode == 0, result.stderr
@@ -145,9 +145,7 @@ def test_sweep_file_records_unstable_and_refused_points(tmp_path):
 ])
 def test_bad_sweep_input_is_one_line(tmp_path, args, message):
     result = runs(*args, "--out", str(tmp_path / "sweep"))
-    assert result.returncode == 2
-    assert message in result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    assert_refused(result, message)
     assert not (tmp_path / "sweep").exists()
 
 
