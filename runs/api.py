@@ -392,7 +392,7 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
         _ensemble_to(studies.ensemble_of(study, resolved), folder, workers, mpi, not overwrite, overwrite, command)
     from runs.report import stability as review
 
-    if not overwrite and review.finished_with(out, resolved):
+    if not overwrite and outputs.finished_with(out / review.FOLDER, resolved, review.RECORD):
         print(f"[study stability] reusing {out / review.FOLDER}", flush=True)
     else:
         print("[study stability] the magnetic bearing's linear review", flush=True)

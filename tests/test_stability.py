@@ -13,6 +13,7 @@ from conftest import assert_refused, runs
 from joints import amb
 from models.parameters import resolve
 from runs.analysis import stability
+from runs.core import outputs
 from runs.core.linearize import closed_loop_matrices, plant
 from runs.report import stability as review
 
@@ -134,8 +135,9 @@ def test_stability_command_writes_its_review(tmp_path):
         assert (tmp_path / "stability" / "plots" / name).stat().st_size > 10_000
     again = runs("stability", "--out", str(tmp_path))
     assert again.returncode == 2 and "--overwrite" in again.stderr
-    assert review.finished_with(tmp_path, resolve())          # the main job reuses it
-    assert not review.finished_with(tmp_path, resolve({"mag_kd_radial": 1.0}))
+    folder = tmp_path / review.FOLDER                          # the main job reuses it
+    assert outputs.finished_with(folder, resolve(), review.RECORD)
+    assert not outputs.finished_with(folder, resolve({"mag_kd_radial": 1.0}), review.RECORD)
     section = "\n".join(review.report_lines(tmp_path, tmp_path / "figures"))
     needed = report["zone_a_study"]["continuous"]["zone_a_kd_factor"]["radial_lower"]["kp_factor_1"]
     assert f"zone A needs {needed:.3g}× the paper's K_D in the radial_lower loop" in section

@@ -38,13 +38,14 @@ def check_destination(folder: Path, overwrite: bool) -> None:
                           "or --out DIR to write elsewhere")
 
 
-def finished_with(folder: Path, params) -> bool:
-    """Whether `folder` holds a finished run that these parameters would reproduce: the same
-    run key (physics parameters, model code, dependency versions; run_key)."""
-    summary = folder / "summary.json"
-    if not summary.exists():
+def finished_with(folder: Path, params, record: str = "summary.json") -> bool:
+    """Whether `folder` holds a finished result that these parameters would reproduce: its
+    `record` (a run's summary.json, or another JSON with a "run_key") has the same run key
+    (physics parameters, model code, dependency versions; run_key)."""
+    path = folder / record
+    if not path.exists():
         return False
-    return json.loads(summary.read_text()).get("run_key") == run_key(params)
+    return json.loads(path.read_text()).get("run_key") == run_key(params)
 
 
 ROOT = Path(__file__).resolve().parents[2]

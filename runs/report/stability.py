@@ -24,6 +24,7 @@ from runs.core import outputs  # noqa: E402
 from runs.report.plots import save  # noqa: E402
 
 FOLDER = "stability"
+RECORD = "stability.json"     # the review, with the run key a resumed main job reuses it by
 # the zone-A study: proportional and derivative gain factors applied to radial and axial alike
 STUDY_KP_FACTORS = (0.5, 1.0, 2.0)
 STUDY_KD_FACTORS = tuple(float(f) for f in np.round(np.logspace(0.0, math.log10(300.0), 13), 3))
@@ -294,12 +295,6 @@ def _finish_panels(fig, axes, ylabel: str, legend_size: int, title: str, path: P
     return save(fig, path)
 
 
-def finished_with(out: Path, params) -> bool:
-    """Whether <out>/stability/ holds the review these parameters and this code would write."""
-    path = Path(out) / FOLDER / "stability.json"
-    return path.exists() and json.loads(path.read_text()).get("run_key") == outputs.run_key(params)
-
-
 def write(out: Path, params, overwrite: bool = False) -> Path:
     """<out>/stability/ with stability.json and plots/ (staged: it appears only when complete,
     and replaces an existing one only with `overwrite`). Returns the JSON file."""
@@ -307,14 +302,14 @@ def write(out: Path, params, overwrite: bool = False) -> Path:
     with outputs.staged_folder(folder, overwrite) as staging:
         shutil.rmtree(staging / "sensors")
         report, plant, controllers, sampled = analyse(params)
-        report["run_key"] = outputs.run_key(params)     # what a resumed main job reuses it by
-        (staging / "stability.json").write_text(json.dumps(report, indent=2) + "\n")
+        report["run_key"] = outputs.run_key(params)
+        (staging / RECORD).write_text(json.dumps(report, indent=2) + "\n")
         (staging / "plots").mkdir()
         plot_sensitivity(plant, controllers, sampled, staging / "plots" / "sensitivity.png")
         plot_poles(report, staging / "plots" / "poles.png")
         plot_zone_study(report, staging / "plots" / "zone_study.png")
         plot_campbell(report, staging / "plots" / "campbell.png")
-    return folder / "stability.json"
+    return folder / RECORD
 
 
 def summary_lines(report) -> list[str]:
@@ -355,7 +350,7 @@ def report_lines(out: Path, figures: Path) -> list[str]:
     """The report's "Magnetic bearing: stability" section from <out>/stability/ (none without
     it): per controller and loop the ISO 14839-3 zone and margins, and the Campbell diagram's
     critical speeds, with its figure copied to `figures`."""
-    path = Path(out) / FOLDER / "stability.json"
+    path = Path(out) / FOLDER / RECORD
     if not path.exists():
         return []
     report = json.loads(path.read_text())
