@@ -49,12 +49,6 @@ def _load(out: Path):
     return summaries
 
 
-def _format(value) -> str:
-    if value is None:
-        return "n/a"
-    return f"{value:.3g}" if abs(value) >= 1e-3 or value == 0 else f"{value:.2e}"
-
-
 def comparison_rows(summaries, ensembles=None):
     """(case, connection, metric, paper, ours, ratio, source, ensemble statistics or None) for
     every published number; the flywheel numbers are compared with both flywheel cases (as
@@ -186,8 +180,8 @@ def build(out: Path, params, command: str) -> Path:
     ]
     for case, connection, metric, paper, ours, ratio, result, statistics in rows:
         mark = "yes" if _within(ratio) else "**no**"
-        lines.append(f"| {case} | {connection} | {metric} [{result.unit}] | {_format(paper)} | "
-                     f"{_format(ours)} | {_format(ratio)} | {mark} | "
+        lines.append(f"| {case} | {connection} | {metric} [{result.unit}] | {pointing_report.number(paper)} | "
+                     f"{pointing_report.number(ours)} | {pointing_report.number(ratio)} | {mark} | "
                      f"{pointing_report.ensemble_cell(statistics, paper)} |")
     misses = [(case, connection, metric) for case, connection, metric, _, _, ratio, _, _ in rows
               if case != "flywheel_spin" and not _within(ratio)]
@@ -207,8 +201,9 @@ def build(out: Path, params, command: str) -> Path:
     lines += ["## Runs", "", "| case | connection | simulated [s] | wall [s] | steps | camera error max [deg] |",
               "|---|---|---|---|---|---|"]
     for (case, connection), summary in summaries.items():
+        error = pointing_report.number(summary["metrics"]["camera_attitude_error_max_deg"])
         lines.append(f"| {case} | {connection} | {summary['simulated_time_s']:g} | {summary['wall_time_s']:.1f} | "
-                     f"{summary['solver']['steps']} | {_format(summary['metrics']['camera_attitude_error_max_deg'])} |")
+                     f"{summary['solver']['steps']} | {error} |")
     lines += ["", "## Figures", ""]
     lines += [f"![{caption}](figures/{name})\n\n{caption}\n" for name, caption in made]
     report = out / REPORT
