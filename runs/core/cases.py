@@ -138,10 +138,6 @@ CASES = {case.name: case for case in (
     _maneuver_case("scan_maneuver", "the sinusoidal 20 deg maneuver while scanning, flown by the attitude "
                    "controller, then settling", "Sec. 4.3.1 while scanning (docs/scan.md)", "sinusoidal",
                    _HOLD, "steady", auto={}),
-    Case(name="scan_notch", description="the scan case with the magnetic bearing's unbalance rejection (a notch "
-         "at the scan frequency, mag_unbalance_rejection)", paper_reference="docs/magnetic-bearing.md",
-         duration=_parameter("scan_duration"), quiet_from=_parameter("scan_transient_duration"), drives=_HOLD,
-         scan="steady", connections=("magnetic",), auto={"mag_unbalance_rejection": "notch"}),
     # In free fall a powerless rotor does not fall: the scanning one drops because the bearing no
     # longer supplies the centripetal force of its unbalance (docs/magnetic-bearing.md).
     Case(name="amb_failure", description="the magnetic bearing loses power (amb_failure_axes) at "
@@ -151,6 +147,13 @@ CASES = {case.name: case for case in (
          quiet_from=_parameter("amb_failure_time"), drives=_HOLD, scan="steady", in_paper=False,
          connections=("magnetic",), auto={"amb_failure_axes": "all"}),
 )}
+
+
+# the scan case with the magnetic bearing's unbalance rejection: the report compares the two
+CASES["scan_notch"] = replace(CASES["scan"], name="scan_notch", description="the scan case with the magnetic "
+                              "bearing's unbalance rejection (a notch at the scan frequency, mag_unbalance_rejection)",
+                              paper_reference="docs/magnetic-bearing.md", connections=("magnetic",),
+                              auto={"mag_unbalance_rejection": "notch"})
 
 
 def _with_touchdown(case: Case) -> Case:
