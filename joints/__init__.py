@@ -1,5 +1,8 @@
-"""Camera-to-bus connections. Each module is a pure force law (if any) plus a thin Exudyn adapter,
-and ends with its `CONNECTION` (joints.connection.Connection); this registry lists them."""
+"""Camera-to-bus connections. Each connection module (ideal, clearance, magnetic) is a thin Exudyn
+adapter and ends with its `CONNECTION` (joints.connection.Connection); this registry lists them.
+Their pure laws live apart and import without Exudyn: contact (contact and friction), journal (a
+journal in its clearance, shared with the magnetic bearing's touchdown bearing), magnetic_law, amb
+and power_failure."""
 from joints import clearance, ideal, magnetic
 
 CONNECTIONS = {c.name: c for c in (ideal.CONNECTION, clearance.CONNECTION, magnetic.CONNECTION)}

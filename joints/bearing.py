@@ -17,6 +17,9 @@ also carries the moment -u x f (ReactionMoment). Without it the pair creates ang
 order u x f (1e-5 of the free case's, docs/model.md). No placement of the connector avoids it:
 its torque acts on both bodies, equal and opposite, so the pair of forces is collinear only
 where f is parallel to u.
+
+A bearing with friction (FrictionalConnector) also takes the journal's relative angular
+velocity and applies a torque; FrictionMeter integrates the friction's work over the steps.
 """
 from __future__ import annotations
 
@@ -192,3 +195,97 @@ def _record_reaction(mbs, recorded):
         return moment
 
     return CreateSymbolicUserFunction(mbs, reaction_moment, "loadVectorUserFunction", itemTypeName="LoadTorqueVector")
+
+
+def angular_velocities(mbs, connectors) -> list:
+    """The journal's angular velocity relative to the housing at each connector (housing
+    frame, lists of floats)."""
+    import exudyn as exu
+
+    variable = exu.OutputVariableType.AngularVelocityLocal
+    return [mbs.GetObjectOutput(c.index, variable).tolist() for c in connectors]
+
+
+class FrictionalConnector(BearingConnector):
+    """A BearingConnector whose law also takes the journal's relative angular velocity w and
+    gives a torque: `load(u, v, w)` -> (fx, fy, fz, mx, my, mz) on the journal (housing frame),
+    `expression` the same law on exudyn.symbolic values with its reaction moment (load,
+    -u x f; joints.journal.ClearanceBearing.load_expressions), recorded once; `normal(u, v)`, its
+    normal force alone (the frictionless law, for the friction power). The connector applies
+    the moment as a pair (on the journal and, reversed, on the bus); the force as a
+    BearingConnector does, the bus also carrying the reaction -u x f (joints.bearing.ReactionMoment
+    reads each evaluation: the Python law's `reaction` and `arguments`, the symbolic one's
+    `recorded` variables and moment expressions). `spin` is w as the bearing last queried it (at
+    a step start, FrictionMeter), and `force(u, v)` the law's force there."""
+
+    def __init__(self, mbs, bodies, params, position, load, normal, expression=None):
+        self.load, self.normal, self.spin = load, normal, [0.0, 0.0, 0.0]
+        # built as a Python connector (its user function is this class's _spring_force), then,
+        # for the symbolic law, given the recorded function instead
+        super().__init__(mbs, bodies, {**params, "force_law": "python"}, position, self.held_force)
+        self.force_law = params["force_law"]
+        if self.force_law == "symbolic":
+            self.symbolic, self.recorded = _record_load(mbs, self.index, expression)
+            mbs.SetObjectParameter(self.index, "springForceTorqueUserFunction", self.symbolic)
+
+    def held_force(self, u, v):
+        return self.load(u, v, self.spin)[:3]
+
+    def _spring_force(self, mbs, t, item, u, rotation, v, angular_velocity, stiffness, damping,
+                      rot0, rot1, offset):
+        load = self.load(u, v, angular_velocity)
+        self.arguments = (u, v)
+        self.reaction = reaction_of(u, load[:3])
+        return [-x for x in load]   # the connector expects the restoring force and torque
+
+
+def _record_load(mbs, connector, load):
+    """`load` (u, v, w -> six exudyn.symbolic values and the three of the reaction moment -u x f)
+    recorded as the connector's symbolic spring function. Returns the function and (u, v, m):
+    its displacement and velocity variables and the reaction moment's expressions on them (for
+    joints.bearing.ReactionMoment)."""
+    from exudyn.advancedUtilities import CreateSymbolicUserFunction
+
+    recorded = []
+
+    # the recorder requires exactly these argument names and their number
+    def spring(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness,
+               damping, rotJ0, rotJ1, offset):
+        values, reaction = load(displacement, velocity, angularVelocity)
+        recorded.append((displacement, velocity, reaction))
+        return [-x for x in values]
+
+    function = CreateSymbolicUserFunction(mbs, spring, "springForceTorqueUserFunction", connector)
+    return function, recorded[0]
+
+
+class FrictionMeter:
+    """Energy dissipated by friction [J] over the accepted steps: at each step start the
+    friction power of the state there, trapezoidal in time. The power of a connector's load
+    on the journal's relative motion is f · v + m · w (f at the journal centre, m about it:
+    F · v_c at the contact point); less that of its normal force alone, f_n · v, it is the
+    friction's, F_t · s. The spins it queries stay in the connectors (FrictionalConnector.spin,
+    for the whirl watch)."""
+
+    def __init__(self, connectors):
+        self.connectors = connectors
+        self.work = 0.0
+        self.last = None            # (time, power) at the start of the last step
+
+    def start_step(self, mbs, t0, states, touching) -> None:
+        """At the start of the step from t0 (once: a redone step starts from the same state),
+        with the connectors' (u, v) `states` and whether each is `touching` (only those can rub,
+        and only their spins are queried)."""
+        rubbing = [c for c, touches in zip(self.connectors, touching, strict=True) if touches]
+        for connector, spin in zip(rubbing, angular_velocities(mbs, rubbing), strict=True):
+            connector.spin = spin
+        power = 0.0
+        for connector, (u, v), rubbing in zip(self.connectors, states, touching, strict=True):
+            if rubbing:
+                w = connector.spin
+                load, normal = connector.load(u, v, w), connector.normal(u, v)
+                power += ((load[0] - normal[0]) * v[0] + (load[1] - normal[1]) * v[1] + (load[2] - normal[2]) * v[2]
+                          + load[3] * w[0] + load[4] * w[1] + load[5] * w[2])
+        if self.last is not None:
+            self.work -= 0.5 * (power + self.last[1]) * (t0 - self.last[0])
+        self.last = (t0, power)

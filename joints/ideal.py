@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from joints.attachment import Attachment
+from models.attachment import Attachment
 from joints.connection import Connection
 from joints.loads import joint_load_from_motion
 from models.geometry import BEARING_AXIS, bearing_center

@@ -3,14 +3,14 @@ flywheel's imbalance torque (pure profiles in models/maneuvers.py), and the scan
 attitude controller (pure laws in models/scan.py). The first two run in every residual, as Python
 functions or (drive_law = symbolic) as symbolic expressions recorded once; the controllers run
 once per step in a pre-step hook. A drive returns an Attachment like a connection's
-(joints.attachment): what the model must keep while it exists (the symbolic functions), sensors,
+(models.attachment): what the model must keep while it exists (the symbolic functions), sensors,
 metrics and step hooks. Exudyn is imported when a drive is added, not with the module: the cases
 name their drives, and listing the cases must not load the solver."""
 from __future__ import annotations
 
 import math
 
-from joints.attachment import Attachment
+from models.attachment import Attachment
 from models import maneuvers, scan
 
 AXES = {"x": 0, "y": 1}

@@ -1,6 +1,6 @@
 """Exudyn's step hooks, shared: a MainSystem has one pre-step and one post-Newton slot, so the
 model owns both and calls, in the order they were added, every hook of the connection,
-drives and controllers (joints.attachment.Attachment.pre_step / post_newton).
+drives and controllers (models.attachment.Attachment.pre_step / post_newton).
 
 Order and semantics:
 - pre-step (before every step, a redone one too, with t the step's end time): every hook in

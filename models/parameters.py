@@ -112,7 +112,7 @@ _DEFINITIONS = (
     _p("bearing_span", 0.100, "m", "interpretation 3 default (fitted)", POSITIVE),
     # --- Table 2 and Sec. 4.2: magnetic bearing coefficients and PD gains. k_s >= 0 (its sign
     # is mag_sign's), k_i > 0 (the controller acts through it), gains >= 0 (a negative gain is
-    # positive feedback; stability: joints.magnetic.stability_problems).
+    # positive feedback; stability: joints.magnetic_law.stability_problems).
     _p("mag_ks_radial", 339.44e3, "N/m", "Table 2 (k_x = k_y = 339.44 N/mm)", NON_NEGATIVE),
     _p("mag_ks_axial", 183.8e3, "N/m", "Table 2 (k_z = 183.8 N/mm)", NON_NEGATIVE),
     _p("mag_ki_radial", 456.57, "N/A", "Table 2 (k_ix = k_iy)", POSITIVE),
@@ -131,7 +131,7 @@ _DEFINITIONS = (
        "at least mag_air_gap", POSITIVE),
     _p("min_steps_per_bearing_period", 2.0, "-",
        "choice: a magnetic bearing with fewer steps per period 2 pi / |s| of its fastest pole s is "
-       "refused (joints.magnetic.resolution_problems); 2 is the sampling theorem's limit, below which "
+       "refused (joints.magnetic_law.resolution_problems); 2 is the sampling theorem's limit, below which "
        "a step cannot represent the oscillation at all; the studies' gains have more than 8", POSITIVE,
        affects_results=False),
     # --- Mechanical bearing with clearance (Sec. 2, interpretations 3-4): journal on the camera,
@@ -703,7 +703,7 @@ def validate(params) -> list[str]:
     then, for parameters valid alone, the checks of several together: sampling periods at
     most the shortest run, maneuvers that end at rest, the limits consistent with the air gap
     and the journal, and a panel mesh of at most models.panel.MAX_ELEMENTS. The magnetic
-    bearing's stability and resolution depend on the connection: joints.magnetic."""
+    bearing's stability and resolution depend on the connection: joints.magnetic_law."""
     problems, invalid = [], set()
     for name, parameter in PARAMETERS.items():
         value = params[name]

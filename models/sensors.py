@@ -57,7 +57,7 @@ def camera_spin_rate(rotation_bus, omega_bus, omega_camera) -> np.ndarray:
 def add_sensors(mbs, bodies, sensor_dir=None, bearing_load=None) -> dict:
     """Node sensors of the satellite. Those with a file name go to `sensor_dir` (Exudyn's CSV
     files); the rest are stored in memory only, for momentum, metrics and derived_sensors.
-    `bearing_load(mbs)`, the connection's (joints.attachment.Attachment), gives the Python
+    `bearing_load(mbs)`, the connection's (models.attachment.Attachment), gives the Python
     sensors bearing_force (N) and bearing_moment (N m, about the bearing centre): the bearing's
     load on the bus, bus axes, at the output times."""
     out = exu.OutputVariableType

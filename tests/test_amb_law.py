@@ -10,7 +10,7 @@ import scipy.signal
 
 from joints import amb
 from joints.amb import DigitalController, DigitalSettings, amplifier_response, pair_law
-from joints.magnetic import parameter_problems, radial_law
+from joints.magnetic_law import parameter_problems, radial_law
 from models.parameters import ParameterError, resolve
 
 PARAMS = resolve()

@@ -17,7 +17,7 @@ from conftest import assert_refused, journal_model, runs
 
 from joints import amb, clearance, magnetic
 from joints.bearing import BearingConnector
-from joints.clearance import contact_law, hertz_impact
+from joints.contact import contact_law, hertz_impact
 from models.geometry import bearing_center
 from models.parameters import resolve
 from runs.core.cases import CASES

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import HEAVY_BUS
-from joints.magnetic import axial_law, radial_law
+from joints.magnetic_law import axial_law, radial_law
 from models.geometry import radial_bearing_positions
 from models.parameters import resolve
 from runs.core.cases import CASES

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from joints.magnetic import radial_law
+from joints.magnetic_law import radial_law
 from models.geometry import radial_bearing_positions
 from models.parameters import resolve
 from runs.analysis import campbell, stability

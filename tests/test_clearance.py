@@ -12,8 +12,8 @@ import pytest
 
 from conftest import journal_model
 
-from joints import clearance
-from joints.clearance import contact_law, hertz_impact, hertz_stiffness, ln_force, material_compliance
+from joints import clearance, contact, journal
+from joints.contact import contact_law, hertz_impact, hertz_stiffness, ln_force, material_compliance
 from models import momentum
 from models.parameters import resolve
 from models.satellite import bus_inertia, bus_node_position, camera_inertia, rigid_panel_inertia
@@ -184,9 +184,9 @@ def test_friction_law_by_hand():
     """c_d is 0 up to v0, 1/2 halfway, 1 from v1; the force opposes the slip with μ F_n at
     full slip; a thrust face's torque opposes the spin, μ F_n R_J; a radial contact's moment
     about the journal centre is R_J n × F_t."""
-    assert [clearance.friction_factor(s, 1e-4, 1e-2) for s in (0.0, 1e-4, 5.05e-3, 1e-2, 1.0)] == pytest.approx(
+    assert [contact.friction_factor(s, 1e-4, 1e-2) for s in (0.0, 1e-4, 5.05e-3, 1e-2, 1.0)] == pytest.approx(
         [0.0, 0.0, 0.5, 1.0, 1.0])
-    law = clearance.FrictionLaw(0.1, 1e-4, 1e-2, 0.025)
+    law = contact.FrictionLaw(0.1, 1e-4, 1e-2, 0.025)
     assert law.ratio(0.3**2 + 0.4**2) * 100.0 * np.array([0.3, -0.4]) == pytest.approx([-6.0, 8.0])
     assert law.ratio(1e-10) == 0.0
     assert law.thrust(100.0, 50.0) == pytest.approx(-0.1 * 100.0 * 0.025)
@@ -201,7 +201,7 @@ def test_radial_reaction_is_minus_u_cross_the_radial_force():
     radial's force f, for states in and off the bearing plane."""
     from joints.bearing import reaction_of
 
-    law = clearance.FrictionLaw(0.1, 1e-4, 1e-2, 0.025)
+    law = contact.FrictionLaw(0.1, 1e-4, 1e-2, 0.025)
     rng = np.random.default_rng(1)
     for _ in range(20):
         u, v, w = (rng.normal(size=3) * scale for scale in (1e-4, 1e-2, 5.0))
@@ -286,7 +286,7 @@ def test_a_spinning_journal_whirls_backward_in_contact(friction):
 def test_whirl_watch_by_hand():
     """Backward (against the spin), faster than the ratio times the spin, in contact, with the
     journal spinning, for the duration: only then."""
-    watch = clearance.WhirlWatch(ratio=10.0, min_spin=1.0, duration=0.01)
+    watch = journal.WhirlWatch(ratio=10.0, min_spin=1.0, duration=0.01)
     u, backward, forward = (1e-4, 0.0, 0.0), (0.0, -0.2, 0.0), (0.0, 0.2, 0.0)   # orbit rate -2000 / +2000 rad/s
     assert not watch.update(0.0, u, forward, 20.0, True)
     assert not watch.update(0.001, u, backward, 20.0, False)          # not touching

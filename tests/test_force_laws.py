@@ -14,9 +14,11 @@ import numpy as np
 import pytest
 
 from conftest import HEAVY_BUS, SHORT, assert_refused, runs
-from joints import CONNECTIONS, clearance, magnetic
-from joints.bearing import BearingConnector, connector_states, evaluated_states
-from joints.clearance import CONTACTS, ClearanceBearing, parameter_problems
+from joints import CONNECTIONS, clearance, magnetic, magnetic_law
+from joints.bearing import BearingConnector, FrictionalConnector, connector_states, evaluated_states
+from joints.clearance import parameter_problems
+from joints.contact import CONTACTS
+from joints.journal import ClearanceBearing
 from models.geometry import bearing_center, radial_bearing_positions
 from models.parameters import ParameterError, resolve
 from runs.tools import bench
@@ -129,9 +131,9 @@ def test_clearance_friction_symbolic_law_equals_the_python_law():
                bearing.axial_force)
     expressions = bearing.load_expressions(esym, impact_velocities)
     lower, upper = radial_bearing_positions(params)
-    pairs = [(clearance.FrictionalConnector(mbs, bodies, {**params, "force_law": "python"}, position, load, normal),
-              clearance.FrictionalConnector(mbs, bodies, {**params, "force_law": "symbolic"}, position, load, normal,
-                                            expression))
+    pairs = [(FrictionalConnector(mbs, bodies, {**params, "force_law": "python"}, position, load, normal),
+              FrictionalConnector(mbs, bodies, {**params, "force_law": "symbolic"}, position, load, normal,
+                                  expression))
              for position, load, normal, expression in zip((lower, upper, bearing_center(params)), loads, normals,
                                                            expressions, strict=True)]
     mbs.Assemble()
@@ -153,9 +155,9 @@ def test_magnetic_laws_give_the_same_forces():
     to the air gap in every direction."""
     system, mbs, bodies, params = _housing_and_journal(resolve())
     connectors = []
-    for _, position, radial, axial in magnetic._bearings(params):
-        law = functools.partial(magnetic.bearing_force, radial, axial)
-        linear = magnetic.linear_coefficients(radial, axial)
+    for _, position, radial, axial in magnetic_law.bearings(params):
+        law = functools.partial(magnetic_law.bearing_force, radial, axial)
+        linear = magnetic_law.linear_coefficients(radial, axial)
         connectors.append([BearingConnector(mbs, bodies, {**params, "force_law": force_law}, position, law,
                                             linear=linear) for force_law in magnetic.CONNECTION.force_laws])
     mbs.Assemble()

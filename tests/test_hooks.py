@@ -7,7 +7,7 @@ from pathlib import Path
 import exudyn as exu
 import pytest
 
-from joints.attachment import Attachment
+from models.attachment import Attachment
 from models.hooks import combine_post_newton
 from models.parameters import resolve
 from runs.core.cases import CASES
@@ -121,20 +121,20 @@ def test_with_contact_step_fraction_the_contacts_choose_the_step_after_an_accept
     """After an accepted step the next is the fraction of what the contacts allowed at its end
     (the fixed step where they allow the long one; the last step is cut to the end time); with
     fraction 0 Exudyn's adaptive step stays."""
-    from joints import clearance
+    from joints import contact_steps
     from runs.core.simulate import run
 
     params = resolve({"free_duration": 0.05, "panel_model": "rigid"})
     assert assemble(CASES["free"], "clearance", params).hooks.next_step == []
     attempts = []
-    check = clearance._StepControl.check
+    check = contact_steps._StepControl.check
 
     def logged(self, t, step, states):
         result = check(self, t, step, states)
         attempts.append((t, step, result[0] == 0.0, self.allowed))
         return result
 
-    monkeypatch.setattr(clearance._StepControl, "check", logged)
+    monkeypatch.setattr(contact_steps._StepControl, "check", logged)
     run(CASES["free"], "clearance", {**params, "contact_step_fraction": 0.9})
     long_step = params["step_size"]
     followed = [(allowed, attempts[k + 1][1]) for k, (_, _, accepted, allowed) in enumerate(attempts[:-1])

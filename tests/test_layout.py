@@ -1,6 +1,8 @@
-"""The project's layout rules: paper numbers live once, in models/parameters.py; physics is
-importable without Exudyn; every registered connection fulfils the Connection contract; imports
-go one way (nothing imports the command line); no text points outside the repository."""
+"""The project's layout rules: paper numbers live once, in models/parameters.py; physics and the
+analysis are importable without Exudyn; every registered connection fulfils the Connection
+contract; imports go one way, floor by floor (nothing imports the command line); the modules of
+joints/ stay small and no connection borrows from another; no text points outside the
+repository."""
 import ast
 import inspect
 import math
@@ -36,13 +38,74 @@ def test_paper_numbers_live_only_in_parameters(number):
     assert homes == ["models/parameters.py"]
 
 
-def test_physics_imports_without_exudyn():
-    code = ("import sys; sys.modules['exudyn'] = None\n"
-            "import models.parameters, models.geometry, models.momentum, models.maneuvers, joints.magnetic, "
-            "joints.amb, joints.clearance, models.hooks, runs.analysis.pointing, runs.analysis.spectra, "
-            "runs.analysis.stability, runs.analysis.campbell\n")
+# the pure modules: physics and analysis, functions of numbers (all of runs/analysis/ is added)
+PURE = ["models.parameters", "models.geometry", "models.momentum", "models.maneuvers", "models.scan", "models.hooks",
+        "models.attachment", "joints.contact", "joints.journal", "joints.magnetic_law", "joints.amb",
+        "joints.power_failure"]
+# floors, lowest first: a module imports from its own folder or a lower floor, never from a higher
+# one or another folder of its floor (runs/*.py: the API and the command line, on top)
+FLOORS = [("models",), ("joints",), ("runs/analysis",), ("runs/core",), ("runs/sweeps", "runs/tools"),
+          ("runs/report",), ("runs",)]
+
+
+def module_name(path: Path) -> str:
+    return ".".join(path.relative_to(ROOT).with_suffix("").parts)
+
+
+def imported_modules(path: Path) -> set[str]:
+    """The project modules `path` imports, at the top or inside a function (a lazy import is a
+    dependency too): for `from a.b import c`, a.b.c if that is a module, else a.b."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            package = ROOT.joinpath(*node.module.split("."))
+            found.update(f"{node.module}.{alias.name}" if (package / f"{alias.name}.py").exists() else node.module
+                         for alias in node.names)
+    return {name for name in found if name.split(".")[0] in ("models", "joints", "runs")}
+
+
+def folder_of(module: str) -> str:
+    """The folder of a module, or of a package's __init__."""
+    parts = module.split(".")
+    path = ROOT.joinpath(*parts)
+    return "/".join(parts if path.is_dir() else parts[:-1])
+
+
+def floor_of(folder: str) -> int:
+    return next(i for i, names in enumerate(FLOORS) if folder in names)
+
+
+def test_pure_modules_import_without_exudyn():
+    analysis = sorted(module_name(p) for p in (ROOT / "runs" / "analysis").glob("*.py") if p.name != "__init__.py")
+    code = "import sys; sys.modules['exudyn'] = None\nimport " + ", ".join(PURE + analysis) + "\n"
     result = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
+
+
+def test_imports_go_one_way_floor_by_floor():
+    upward = []
+    for path in SOURCES:
+        home = folder_of(module_name(path))
+        upward += [f"{module_name(path)} imports {name}" for name in imported_modules(path)
+                   if folder_of(name) != home and floor_of(folder_of(name)) >= floor_of(home)]
+    assert upward == []
+
+
+def test_joints_modules_stay_small():
+    lines = {p.name: len(p.read_text(encoding="utf-8").splitlines()) for p in (ROOT / "joints").glob("*.py")}
+    assert {name: n for name, n in lines.items() if n > 400} == {}
+
+
+def test_no_connection_borrows_from_another():
+    """Only the registry imports a connection module (one that ends with its CONNECTION): what
+    two connections share lives in a module of its own (e.g. the contact law of the clearance
+    and the touchdown bearing)."""
+    modules = [p for p in (ROOT / "joints").glob("*.py") if p.name != "__init__.py"]
+    connections = {module_name(p) for p in modules if "\nCONNECTION = " in p.read_text(encoding="utf-8")}
+    assert {"joints.clearance", "joints.magnetic", "joints.ideal"} <= connections
+    assert [f"{module_name(p)} imports {name}" for p in modules for name in imported_modules(p) & connections] == []
 
 
 @pytest.mark.parametrize("name", list(CONNECTIONS))

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from joints.magnetic import AxisLaw, axial_law, bearing_force, radial_law
+from joints.magnetic_law import AxisLaw, axial_law, bearing_force, radial_law
 from models.parameters import resolve
 
 

@@ -9,7 +9,7 @@ import pytest
 from conftest import assert_refused, runs
 
 from joints import amb
-from joints.magnetic import notch_settings
+from joints.magnetic_law import notch_settings
 from models.parameters import resolve
 from runs.analysis import stability
 from runs.analysis.harmonics import planar_harmonics

@@ -7,7 +7,7 @@ import re
 import numpy as np
 import pytest
 
-from joints.magnetic import axial_law, radial_law, resolution_problems
+from joints.magnetic_law import axial_law, radial_law, resolution_problems
 from models import panel
 from models.geometry import radial_bearing_positions
 from models.parameters import PARAMETERS, Bounds, ParameterError, parse_assignments, resolve, validate
@@ -205,7 +205,7 @@ def test_too_fine_panel_mesh_is_refused_with_the_estimate():
         resolve({"panel_mesh_size": 0.999 * limit})
 
 
-# --- Magnetic bearings the step cannot resolve (joints.magnetic.resolution_problems).
+# --- Magnetic bearings the step cannot resolve (joints.magnetic_law.resolution_problems).
 
 def _study_factors():
     """KP_FACTORS, KD_FACTORS of the report's gain studies (wherever the refactor puts them)."""

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from conftest import SHORT, SHORT_ARGS, assert_refused, runs
-from joints import magnetic
+from joints import magnetic_law
 from models.parameters import parse_toml, resolve
 from runs.core import simulate
 from runs.core.cases import CASES
@@ -109,7 +109,7 @@ def test_step_size_collapse_is_reported(tmp_path, force_law):
 ])
 def test_injected_solver_failure(tmp_path, capsys, monkeypatch, force, cause):
     """In the Python law, called by the solver (a symbolic law would run it once, when recorded)."""
-    monkeypatch.setattr(magnetic.AxisLaw, "force", force)
+    monkeypatch.setattr(magnetic_law.AxisLaw, "force", force)
     assert main(["free", "--connection", "magnetic", "--out", str(tmp_path), *SHORT_ARGS,
                  "--set", "force_law=python"]) == 1
     error = capsys.readouterr().err.strip().splitlines()[-1]
@@ -122,7 +122,7 @@ def test_failed_rerun_keeps_the_earlier_run(tmp_path, capsys, monkeypatch):
     args = ["free", "--connection", "magnetic", "--out", str(tmp_path), *SHORT_ARGS]
     assert main(args) == 0
     before = (tmp_path / "free" / "magnetic" / "summary.json").read_bytes()
-    monkeypatch.setattr(magnetic.AxisLaw, "force", lambda law, u, v: float("nan"))
+    monkeypatch.setattr(magnetic_law.AxisLaw, "force", lambda law, u, v: float("nan"))
     assert main([*args, "--overwrite"]) == 1
     assert "still holds the earlier run, unchanged" in capsys.readouterr().err
     assert (tmp_path / "free" / "magnetic" / "summary.json").read_bytes() == before

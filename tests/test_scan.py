@@ -15,7 +15,7 @@ from models.maneuvers import profile
 from models.parameters import PARAMETERS, resolve
 from models.satellite import camera_inertia, rigid_system_inertia, system_mass_centre
 from runs.analysis.harmonics import planar_harmonics
-from runs.analysis.metrics import momentum_parts
+from runs.core.run_summary import momentum_parts
 from runs.core import simulate
 from runs.core.cases import CASES
 
@@ -226,7 +226,7 @@ def test_bad_scan_input_is_one_line_and_exit_2(setting, message):
 def test_friction_acts_outside_the_papers_cases_only():
     """bearing_friction = auto keeps the paper's cases on the paper's normal-only contact law (their
     comparison unchanged) and puts friction into the scan cases; on and off choose everywhere."""
-    from joints.clearance import friction_law
+    from joints.contact import friction_law
     from runs.core.cases import settled
 
     params = resolve()

@@ -53,7 +53,7 @@ def test_continuous_poles_are_the_bearing_modes(linear):
     params, linear_plant = linear
     controller = stability.controllers(params)["continuous"]
     modes = stability.poles(linear_plant, controller)
-    from joints.magnetic import axial_law
+    from joints.magnetic_law import axial_law
     law, m = axial_law(params), reduced_mass(params)
     frequency = math.sqrt(law.stiffness / m) / (2 * math.pi)
     axial = min(modes, key=lambda mode: abs(mode["frequency_hz"] - frequency))

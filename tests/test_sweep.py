@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, SHORT, SHORT_ARGS, assert_refused, runs, runs_on_mpi
-from joints.magnetic import stability_problems
+from joints.magnetic_law import stability_problems
 from models.parameters import ParameterError, resolve
 from runs.sweeps import studies
 from runs.core.cases import CASES

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from joints.magnetic import stability_problems
+from joints.magnetic_law import stability_problems
 from models.parameters import (PARAMETERS, ParameterError, parse_assignments, parse_toml, resolve,
                                to_toml, validate)
 

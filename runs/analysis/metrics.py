@@ -1,42 +1,21 @@
-"""Summary metrics of a run from its stored sensor data (pure numpy, no Exudyn calls)."""
+"""The metrics of a run from its stored sensor data: attitude error, pointing, contact episodes,
+the bus's attitude, the scan (pure numpy, importable without Exudyn; which of them a run's summary
+holds: runs.core.run_summary)."""
 from __future__ import annotations
 
 import warnings
 
 import numpy as np
 
-from models import momentum, panel as panel_module
-from models.geometry import axis_tilt_deg
 from models.maneuvers import profile
-from models.paper_results import COLLISION_WINDOW_S
-from models.satellite import Bodies, system_mass_centre
 from runs.analysis.harmonics import planar_harmonics
 from runs.analysis.pointing import ARCSEC_PER_DEG, pointing_metrics, sample_interval
 from runs.analysis.spectra import jitter_metrics, jitter_spectrum
-from runs.core.cases import bus_drive, commanded_maneuver
 
 
-def _series(data, name, columns=3):
+def series(data, name, columns=3):
+    """The sensor `name`'s first `columns` value columns (time dropped)."""
     return data[name][:, 1:1 + columns]
-
-
-def momentum_parts(data, bodies: Bodies):
-    """(linear, angular about origin) of bus, camera and (flexible) panel over time."""
-    parts = []
-    for body, inertia in (("bus", bodies.bus_inertia), ("camera", bodies.camera_inertia)):
-        parts.append(momentum.rigid_body_momentum(
-            inertia.Mass(), inertia.COM(), inertia.InertiaCOM(),
-            _series(data, f"{body}_position"), _series(data, f"{body}_velocity"),
-            _series(data, f"{body}_rotation_matrix", 9).reshape(-1, 3, 3),
-            _series(data, f"{body}_angular_velocity")))
-    if bodies.panel is not None:
-        modes = bodies.panel_model.mode_count
-        parts.append(panel_module.panel_momentum(
-            bodies.panel_model, _series(data, "bus_position"), _series(data, "bus_velocity"),
-            _series(data, "bus_rotation_matrix", 9).reshape(-1, 3, 3),
-            _series(data, "bus_angular_velocity"),
-            _series(data, "panel_modal_coordinates", modes), _series(data, "panel_modal_velocities", modes)))
-    return parts
 
 
 def dominant_frequency_hz(times, signals) -> float:
@@ -155,7 +134,7 @@ def bus_attitude_metrics(data, maneuver, params, quiet_from: float) -> dict:
     magnitude, and after `quiet_from` its jitter, the rms and the largest peak-to-peak (over
     the three axes) of the error about its mean there."""
     times = data["bus_rotation_matrix"][:, 0]
-    actual = _series(data, "bus_rotation_matrix", 9).reshape(-1, 3, 3)
+    actual = series(data, "bus_rotation_matrix", 9).reshape(-1, 3, 3)
     error = rotation_vectors_deg(np.einsum("tji,tjk->tik", commanded_rotations(times, maneuver, params), actual))
     quiet = error[times >= quiet_from]
     metrics = {"bus_attitude_error_max_deg": float(np.max(np.linalg.norm(error, axis=1))),
@@ -195,36 +174,4 @@ def scan_metrics(data, params, quiet_from: float) -> dict:
     if target and abs(rate) < 0.99 * abs(target):
         warnings.warn(f"the scan reached {rate:.4g} rad/s, {100 * rate / target:.1f} % of scan_rate = {target:g} "
                       f"rad/s (scan_motor_torque_limit = {params['scan_motor_torque_limit']:g} N m)", stacklevel=2)
-    return metrics
-
-
-def summary_metrics(data, bodies: Bodies, params, case) -> dict:
-    """Attitude-error metrics and the pointing indices (pointing_summary) always; the camera's
-    absolute pointing error against the commanded attitude where there is one (not in the
-    spinning cases); momentum drift where no external load or drive acts; sampled contact
-    episodes where there is a contact_force sensor; the bus's attitude error where it is not
-    prescribed; the scan's metrics in the scan cases."""
-    quiet_from = case.quiet_from(params)
-    mode, maneuver = bus_drive(case, params), commanded_maneuver(case, params)
-    metrics = attitude_error_metrics(data["camera_attitude_error"], quiet_from)
-    metrics.update(pointing_summary(data["camera_attitude_error"], quiet_from, params))
-    if "contact_force" in data:      # the clearance bearing: the paper counts collisions in its curve
-        metrics[f"contact_episodes_first_{COLLISION_WINDOW_S:g}s"] = contact_episodes(data["contact_force"],
-                                                                                      COLLISION_WINDOW_S)
-    if not case.spinning:
-        times = data["camera_rotation_matrix"][:, 0]
-        camera = _series(data, "camera_rotation_matrix", 9).reshape(-1, 3, 3)
-        relative = np.einsum("tji,tjk->tik", commanded_rotations(times, maneuver, params), camera)
-        metrics["camera_pointing_error_max_deg"] = float(np.max(axis_tilt_deg(relative[:, :, 2])[:, 2]))
-        if mode != "prescribed":
-            metrics.update(bus_attitude_metrics(data, maneuver, params, quiet_from))
-    if case.drive is None and mode == "free":
-        linear_drift, angular_drift = momentum.momentum_drift(momentum_parts(data, bodies),
-                                                              system_mass_centre(params))
-        metrics.update(angular_momentum_drift=angular_drift, linear_momentum_drift=linear_drift)
-    if case.scan is not None:
-        metrics.update(scan_metrics(data, params, quiet_from))
-    metrics["bus_angular_velocity_final_rad_s"] = [float(v) for v in data["bus_angular_velocity"][-1, 1:4]]
-    metrics["panel_first_frequency_hz"] = (bodies.panel_model.first_frequency_hz
-                                           if bodies.panel_model is not None else None)
     return metrics

@@ -39,7 +39,7 @@ import numpy as np
 import scipy.linalg
 
 from joints import amb
-from joints.magnetic import axial_law, radial_law
+from joints.magnetic_law import axial_law, radial_law
 from runs.core.cases import CASES
 
 # the satellite at rest with the camera centred: the operating point of the linear analysis

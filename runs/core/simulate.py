@@ -16,10 +16,10 @@ import exudyn.itemInterface as items
 import numpy as np
 
 from joints import CONNECTIONS
-from joints.attachment import Attachment, combined
+from models.attachment import Attachment, combined
 from models import drives, satellite, sensors as satellite_sensors
 from models.hooks import StepHooks
-from runs.analysis.metrics import summary_metrics
+from runs.core.run_summary import summary_metrics
 from runs.core.cases import Case, bus_drive, commanded_maneuver, run_parameters, settled
 from runs.core.errors import SimulationError
 from runs.core.phases import phase

@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 
 import dataclasses  # noqa: E402
 
-from joints.magnetic import radial_law  # noqa: E402
+from joints.magnetic_law import radial_law  # noqa: E402
 from models.geometry import radial_bearing_positions  # noqa: E402
 from runs.analysis.campbell import unbalance_response  # noqa: E402
 from runs.analysis.harmonics import planar_harmonics  # noqa: E402

@@ -119,7 +119,7 @@ def notch_review(params, controller) -> dict:
     """The continuous loop about the camera spinning at scan_rate with the unbalance rejection
     (whatever mag_unbalance_rejection says): stable or not, the notch's own poles (the closed
     loop's nearest the scan frequency) against the design rate ε/2, and the bearing modes."""
-    from joints.magnetic import notch_settings
+    from joints.magnetic_law import notch_settings
     from runs.core.linearize import spinning_state_matrix
 
     rate = params["scan_rate"]

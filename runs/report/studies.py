@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from joints.magnetic import radial_law
+from joints.magnetic_law import radial_law
 from models.geometry import clearance_tilt_limit
 from runs.analysis.metrics import ARCSEC_PER_DEG
 from runs.sweeps import table

@@ -23,7 +23,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from joints.magnetic import radial_law
+from joints.magnetic_law import radial_law
 from models.geometry import clearance_tilt_limit
 from models.parameters import resolve
 from runs.sweeps.spec import Axis, Sweep, parse_axes
