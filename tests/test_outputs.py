@@ -1,11 +1,16 @@
-"""Reuse of finished runs: only when the physics parameters, the model code and the library
-versions match; parameters that do not affect results (replay, tooling) do not count."""
+"""Reuse of finished runs and stored results: only when the physics parameters, the code that
+computes them and the library versions match; parameters that do not affect results (replay,
+tooling) do not count."""
+import inspect
 import json
+import shutil
+from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
 
 from models.parameters import PARAMETERS, resolve
+from runs import api
 from runs.core import outputs
 
 CASE = SimpleNamespace(name="free", description="d", paper_reference="r")
@@ -50,3 +55,88 @@ def test_sensor_sampling_is_not_output_only():
     """The metrics are taken from the sampled sensors (a maximum over samples), so output_period
     changes results; the solution file's period only changes what replay shows."""
     assert PARAMETERS["output_period"].affects_results and not PARAMETERS["solution_write_period"].affects_results
+
+
+def computations() -> dict:
+    """Per stored result, the functions that compute it."""
+    from runs.core import run_summary, simulate
+    from runs.report import stability as review
+    from runs.sweeps import engine, ensemble, studies
+
+    return {"summary.json": [simulate.run, run_summary.summary_metrics, outputs.write_summary],
+            "table.csv": [engine.evaluate, ensemble.draw, studies.sweep_of],
+            "ensemble.json": [ensemble.statistics], "stability.json": [review.analyse]}
+
+
+@pytest.mark.parametrize("record", list(computations()))
+def test_editing_a_module_that_computes_a_stored_result_changes_the_key(record, tmp_path):
+    """The module of each function that computes the result is one of the hashed sources, and in
+    a copy of them an edit of that module changes the hash."""
+    for source in outputs.result_sources(outputs.ROOT):
+        copy = tmp_path / source.relative_to(outputs.ROOT)
+        copy.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(source, copy)
+    assert outputs.source_hash(tmp_path) == outputs.code_hash()
+    for function in computations()[record]:
+        module = Path(inspect.getsourcefile(function)).resolve()
+        assert module in outputs.result_sources(outputs.ROOT), f"{function.__qualname__} of {record}"
+        copy = tmp_path / module.relative_to(outputs.ROOT)
+        original = copy.read_bytes()
+        copy.write_bytes(original + b"# edited\n")
+        assert outputs.source_hash(tmp_path) != outputs.code_hash()
+        copy.write_bytes(original)
+
+
+def test_the_paper_job_does_not_reuse_runs_made_by_other_code(tmp_path, monkeypatch):
+    """reproduce_paper reuses its finished runs; once the code hash differs it reuses none and
+    refuses to replace them without overwrite, and reruns them all with it (the runs are recorded,
+    not simulated; no report is built)."""
+    ran = []
+
+    def record(runs, params, out, *args):
+        ran.append(len(runs))
+        for case, connection in runs:
+            folder = outputs.run_folder(out, case, connection)
+            folder.mkdir(parents=True, exist_ok=True)
+            outputs.write_summary(folder, SimpleNamespace(**{**vars(CASE), "name": case}), connection, params, RESULT)
+
+    monkeypatch.setattr(api, "_run_paper", record)
+    monkeypatch.setattr(api, "build_report", lambda out, *args, **kwargs: Path(out) / "REPORT.md")
+    for _ in range(2):
+        api.reproduce_paper(tmp_path)
+    assert len(ran) == 1 and ran[0] > 0             # the second job reused every run
+    monkeypatch.setattr(outputs, "code_hash", lambda: "0" * 64)
+    with pytest.raises(outputs.OutputError, match="--overwrite"):
+        api.reproduce_paper(tmp_path)
+    api.reproduce_paper(tmp_path, overwrite=True)
+    assert ran == [ran[0], ran[0]]
+
+
+def test_the_studies_do_not_reuse_a_stability_review_made_by_other_code(tmp_path, monkeypatch):
+    """run_studies reuses stability.json; once the code hash differs it does not, and refuses to
+    replace it without overwrite (its analysis and plots are stubbed; no sweeps or ensembles; no
+    report is built)."""
+    from runs.report import stability as review
+    from runs.sweeps import studies
+
+    analysed = []
+
+    def analyse(params):
+        analysed.append(1)
+        return {"controllers": {}}, None, None, None
+
+    monkeypatch.setattr(review, "analyse", analyse)
+    for plot in ("plot_sensitivity", "plot_poles", "plot_zone_study", "plot_campbell"):
+        monkeypatch.setattr(review, plot, lambda *args: None)
+    monkeypatch.setattr(studies, "STUDIES", ())
+    monkeypatch.setattr(studies, "ENSEMBLES", ())
+    monkeypatch.setattr(api, "build_report", lambda out, *args, **kwargs: Path(out) / "REPORT.md")
+    for _ in range(2):
+        api.run_studies(tmp_path)
+    assert len(analysed) == 1                       # the second reused it
+    monkeypatch.setattr(outputs, "code_hash", lambda: "0" * 64)
+    with pytest.raises(outputs.OutputError, match="--overwrite"):
+        api.run_studies(tmp_path)
+    api.run_studies(tmp_path, overwrite=True)
+    record = json.loads((tmp_path / review.FOLDER / review.RECORD).read_text())
+    assert len(analysed) == 2 and record["run_key"]["code_sha256"] == "0" * 64

@@ -41,7 +41,7 @@ def check_destination(folder: Path, overwrite: bool) -> None:
 def finished_with(folder: Path, params, record: str = "summary.json") -> bool:
     """Whether `folder` holds a finished result that these parameters would reproduce: its
     `record` (a run's summary.json, or another JSON with a "run_key") has the same run key
-    (physics parameters, model code, dependency versions; run_key)."""
+    (physics parameters, the code that computes it, dependency versions; run_key)."""
     path = folder / record
     if not path.exists():
         return False
@@ -49,24 +49,39 @@ def finished_with(folder: Path, params, record: str = "summary.json") -> bool:
 
 
 ROOT = Path(__file__).resolve().parents[2]
-# The sources that define a run's numbers: the model, its connections, the driver, the metrics.
-MODEL_SOURCES = ("models", "joints", "runs/core", "runs/analysis")
+# The sources (folders or files) that compute a stored result, a run's summary.json, a sweep's
+# or an ensemble's table, stability.json: the model, its connections, the driver and the run
+# summary, the analysis, the sweeps and ensembles, and the stability review's computations (in
+# runs/report/stability.py while they live there). One hash covers them all, so that no stored
+# result is reused after any of its code changed.
+RESULT_SOURCES = ("models", "joints", "runs/core", "runs/analysis", "runs/sweeps", "runs/report/stability.py")
 # The distributions whose versions define a run's numbers (and, for the panel, its mesh and modes).
 RESULT_DEPENDENCIES = ("exudyn", "numpy", "scipy", "ngsolve", "netgen-mesher")
 
 
-@functools.cache
-def code_hash() -> str:
-    """SHA-256 over the model sources (path and content of each .py file, in sorted order)."""
+def result_sources(root: Path) -> list[Path]:
+    """The .py files of RESULT_SOURCES under `root`, in sorted order."""
+    paths = [root / source for source in RESULT_SOURCES]
+    return sorted(p for path in paths for p in (path.rglob("*.py") if path.is_dir() else [path]))
+
+
+def source_hash(root: Path) -> str:
+    """SHA-256 over result_sources(root): the path and content of each file."""
     digest = hashlib.sha256()
-    for path in sorted(p for folder in MODEL_SOURCES for p in (ROOT / folder).rglob("*.py")):
-        digest.update(path.relative_to(ROOT).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    for path in result_sources(root):
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
     return digest.hexdigest()
 
 
+@functools.cache
+def code_hash() -> str:
+    """source_hash of this checkout's code."""
+    return source_hash(ROOT)
+
+
 def run_key(params) -> dict:
-    """What a run's results depend on: every parameter that affects them, the model
-    code (code_hash) and the versions of the libraries that compute them."""
+    """What a stored result depends on: every parameter that affects it, the code that computes
+    it (code_hash) and the versions of the libraries that compute it."""
     physics = {k: _jsonable(v) for k, v in params.items() if PARAMETERS[k].affects_results}
     return {"parameters_sha256": hashlib.sha256(json.dumps(physics, sort_keys=True).encode()).hexdigest(),
             "code_sha256": code_hash(),
