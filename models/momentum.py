@@ -22,20 +22,23 @@ def rigid_body_momentum(mass, centroid_local, inertia_centroid, position, veloci
 
 
 def momentum_drift(parts, mass_centre_0):
-    """Largest relative change over the run of the total linear momentum and of the angular
-    momentum about the system mass centre, for `parts` = [(linear, angular about origin), ...].
+    """Largest change over the run of the total linear momentum and of the angular momentum
+    about the system mass centre, each relative to a scale of the initial state (dimensionless),
+    for `parts` = [(linear, angular about origin), ...]: the angular drift to |L_G(0)|, the
+    linear drift to the sum of the parts' initial momentum magnitudes, which stays finite when
+    the total P(0) is 0 (a co-moving start about the mass centre). None where that scale is 0
+    (a satellite that starts at rest): there is nothing to be relative to.
 
     With internal forces only the mass centre moves as x_G(0) + P t / m, so
-    L_G(t) = L_O(t) - x_G(t) × P = L_O(t) - x_G(0) × P(t). The linear drift is relative to the
-    sum of the parts' initial momentum magnitudes, which stays finite when the total P(0) is 0
-    (a co-moving start about the mass centre)."""
+    L_G(t) = L_O(t) - x_G(t) × P = L_O(t) - x_G(0) × P(t)."""
     linear = sum(p for p, _ in parts)
     angular = sum(a for _, a in parts) - np.cross(np.asarray(mass_centre_0), linear)
     linear_scale = sum(np.linalg.norm(p[0]) for p, _ in parts)
+    angular_scale = np.linalg.norm(angular[0])
     linear_drift = np.max(np.linalg.norm(linear - linear[0], axis=1))
     angular_drift = np.max(np.linalg.norm(angular - angular[0], axis=1))
-    return (float(linear_drift / linear_scale) if linear_scale > 0 else float(linear_drift),
-            float(angular_drift / np.linalg.norm(angular[0])) if np.any(angular[0]) else float(angular_drift))
+    return (float(linear_drift / linear_scale) if linear_scale > 0 else None,
+            float(angular_drift / angular_scale) if angular_scale > 0 else None)
 
 
 def rigid_body_kinetic_energy(mass, centroid_local, inertia_centroid, velocity, rotation, omega):

@@ -150,7 +150,7 @@ def _run_to_folder(case, connection, params, folder: Path, overwrite: bool, plot
     result.folder = folder
     m = result.metrics
     drift = (f", momentum drift L {m['angular_momentum_drift']:.1e}, P {m['linear_momentum_drift']:.1e}"
-             if "angular_momentum_drift" in m else "")
+             if all(m.get(f"{kind}_momentum_drift") is not None for kind in ("angular", "linear")) else "")
     _say(verbose, f"{label} done in {result.wall_time_s:.1f} s wall: camera attitude error "
                   f"max {m['camera_attitude_error_max_deg']:.3e} deg{drift} -> {folder}")
     return result

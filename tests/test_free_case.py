@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from models import momentum
 from models.geometry import BEARING_AXIS
 from models.parameters import resolve
 from models.satellite import bus_inertia, rigid_panel_inertia, system_mass_centre
@@ -29,6 +30,19 @@ def test_momentum_conserved(free_runs, connection, tolerance):
     metrics = free_runs[connection].metrics
     assert metrics["linear_momentum_drift"] <= tolerance
     assert metrics["angular_momentum_drift"] <= tolerance
+
+
+def test_momentum_drift_is_relative_to_the_initial_momentum_and_none_from_rest():
+    """Two bodies exchanging momentum (one gains what the other loses, plus a drift d): the
+    drift is |d| over |L_G(0)| and over the bodies' Σ|p_i(0)|; from rest there is no scale."""
+    steady = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    exchange = np.array([[0.0, 0.0, 0.0], [0.0, 2.0, 0.0]])
+    drift = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1e-6]])
+    parts = [(3.0 * steady + exchange, 2.0 * steady + exchange), (steady - exchange + drift, -exchange + drift)]
+    linear, angular = momentum.momentum_drift(parts, [0.0, 0.0, 0.0])
+    assert linear == pytest.approx(1e-6 / 4.0, rel=1e-9) and angular == pytest.approx(1e-6 / 2.0, rel=1e-9)
+    at_rest = [(exchange, exchange), (-exchange + drift, -exchange + drift)]
+    assert momentum.momentum_drift(at_rest, [0.0, 0.0, 0.0]) == (None, None)
 
 
 def composite_inertia_about_mass_centre(params):

@@ -120,6 +120,7 @@ def test_free_spinup_conserves_momentum_and_counter_rotates_the_bus():
     assert spin == pytest.approx(params["scan_rate"], rel=1e-4)
     momentum = params["camera_inertia"][2] * spin
     angular, linear = _angular_momentum_error(result, model, params)
+    assert result.metrics["angular_momentum_drift"] is None and result.metrics["linear_momentum_drift"] is None
     assert angular <= 1e-8 * momentum
     assert linear <= 1e-8 * params["camera_static_unbalance"] * spin     # the centroid's circling momentum
     expected = -np.linalg.solve(rigid_system_inertia(params), [0.0, 0.0, momentum])
