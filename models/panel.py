@@ -17,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import hashlib
+import math
 import importlib.metadata
 import json
 import os
@@ -38,7 +39,8 @@ _FEM_PARAMETERS = ("panel_length", "panel_width", "panel_mass", "panel_density",
                    "panel_youngs_modulus", "panel_poisson_ratio", "panel_mesh_size",
                    "panel_mode_count")
 # Names how the mesh is made; change it whenever _build_fem changes what it produces.
-_BUILD_RECIPE = "occ-box, closesurfaces prisms split to tets, order 2, HCB RBE2 root clamped, eigsh v0 = 1"
+_BUILD_RECIPE = ("occ-box, closesurfaces prisms split to tets, order 2, HCB RBE2 root clamped, eigsh v0 = 1, "
+                 "Rayleigh-Ritz in double-double")
 
 
 def panel_thickness(params) -> float:
@@ -149,7 +151,83 @@ def _build_fem(params) -> FEMinterface:
         fem.ComputeHurtyCraigBamptonModes(boundaryNodesList=[root], nEigenModes=params["panel_mode_count"],
                                           useSparseSolver=True, computationMode=HCBstaticModeSelection.RBE2,
                                           excludeRigidBodyMotion=True)
+    _rayleigh_ritz(fem)
     return fem
+
+
+def _rayleigh_ritz(fem: FEMinterface) -> None:
+    """Replace the eigensolver's modes and eigenvalues by the Ritz pairs of their span, with the
+    projections Psi^T K Psi and Psi^T M Psi summed in double-double.
+
+    The thin plate's K cancels entries up to 1e12 down to omega^2 ~ 4: in plain float64 that
+    projection carries a rounding of ~1e-4 whose value depends on the BLAS kernel's summation
+    order (OPENBLAS_CORETYPE=Haswell, Prescott, Sandybridge gave first frequencies 0.32470826,
+    0.32470361, 0.32471279 Hz from the same mesh and matrices), and ARPACK's vectors mix within
+    their span differently on each path (1e-5). The exact projections make the frequencies agree
+    to 4e-12 and the modes to 4e-7 (3e-6 for the last one) on those paths; the residual is the
+    eigensolver's subspace, not the arithmetic.
+    """
+    import scipy.linalg
+
+    modes = np.asarray(fem.modeBasis["matrix"], dtype=float)
+    stiffness = _accurate_projection(modes, fem.GetStiffnessMatrix(sparse=True))
+    mass = _accurate_projection(modes, fem.GetMassMatrix(sparse=True))
+    # the assembled K and M are symmetric to their own rounding only
+    eigenvalues, rotation = scipy.linalg.eigh(0.5 * (stiffness + stiffness.T), 0.5 * (mass + mass.T))
+    ritz = modes @ rotation
+    # eigh's signs are the library's choice: make each mode's largest entry positive
+    largest = np.argmax(np.abs(ritz), axis=0)
+    ritz *= np.sign(ritz[largest, np.arange(ritz.shape[1])])
+    fem.modeBasis["matrix"] = ritz
+    fem.eigenValues = eigenvalues
+
+
+_DEKKER_SPLIT = 2.0**27 + 1.0
+
+
+def _two_product(a, b):
+    """Dekker: a * b == p + e exactly (elementwise, no FMA needed)."""
+    p = a * b
+    a_split, b_split = _DEKKER_SPLIT * a, _DEKKER_SPLIT * b
+    a_hi, b_hi = a_split - (a_split - a), b_split - (b_split - b)
+    a_lo, b_lo = a - a_hi, b - b_hi
+    return p, ((a_hi * b_hi - p) + a_hi * b_lo + a_lo * b_hi) + a_lo * b_lo
+
+
+def _two_sum(a, b):
+    """Knuth: a + b == s + e exactly."""
+    s = a + b
+    b_virtual = s - a
+    return s, (a - (s - b_virtual)) + (b - b_virtual)
+
+
+def _accurate_projection(basis, matrix) -> np.ndarray:
+    """basis^T @ matrix @ basis as if computed in twice float64's precision, then rounded once.
+
+    Every operation is an IEEE-754 add or multiply in a fixed order (rows of the CSR matrix
+    accumulated in double-double, the final dot products summed exactly by math.fsum), so the
+    result is the same bits on every machine, whatever SIMD path its libraries take.
+    """
+    import scipy.sparse
+
+    matrix = scipy.sparse.csr_matrix(matrix)
+    matrix.sort_indices()
+    row_lengths = np.diff(matrix.indptr)
+    high = np.zeros((matrix.shape[0], basis.shape[1]))
+    low = np.zeros_like(high)
+    for k in range(row_lengths.max(initial=0)):
+        rows = np.nonzero(row_lengths > k)[0]
+        entries = matrix.indptr[rows] + k
+        product, product_error = _two_product(matrix.data[entries][:, None], basis[matrix.indices[entries]])
+        high[rows], sum_error = _two_sum(high[rows], product)
+        low[rows] += sum_error + product_error
+    count = basis.shape[1]
+    projection = np.empty((count, count))
+    for a in range(count):
+        for b in range(count):
+            product, product_error = _two_product(basis[:, a], high[:, b])
+            projection[a, b] = math.fsum(np.concatenate([product, product_error, basis[:, a] * low[:, b]]))
+    return projection
 
 
 @contextlib.contextmanager
@@ -200,17 +278,15 @@ def _scalar_mass_matrix(fem: FEMinterface):
 
 def _panel_model(fem: FEMinterface, reference_origin) -> PanelModel:
     import exudyn as exu
-    import scipy.linalg
     from exudyn.FEM import ObjectFFRFreducedOrderInterface
 
     # The FFRF reference frame sits at `reference_origin` of the body frame: the mesh is
     # expressed relative to it (modes, mass and stiffness do not change under translation).
     fem.nodes["Position"] = fem.nodes["Position"] - np.asarray(reference_origin, dtype=float)
     cms = ObjectFFRFreducedOrderInterface(fem, rigidBodyNodeType=exu.NodeType.RotationEulerParameters)
-    # Psi^T K Psi cancels entries up to 1e12 down to omega^2 ~ 4: its rounding (~1e-4) is not
-    # symmetric, which would make the modal elastic forces slightly non-conservative.
-    stiffness = cms.stiffnessMatrixReduced
-    cms.stiffnessMatrixReduced = 0.5 * (stiffness + stiffness.T)
+    # The modes are Ritz vectors (_rayleigh_ritz): their exact reduced stiffness is diagonal.
+    # Exudyn's float64 Psi^T K Psi would carry a machine-dependent, asymmetric rounding of ~1e-4.
+    cms.stiffnessMatrixReduced = np.diag(fem.eigenValues)
     scalar_mass = _scalar_mass_matrix(fem)
     n_nodes = scalar_mass.shape[0]
     # local fields z_a (n, 3): reference positions, then the modes
@@ -220,10 +296,9 @@ def _panel_model(fem: FEMinterface, reference_origin) -> PanelModel:
     first = np.einsum("j,ajd->ad", np.asarray(scalar_mass.sum(axis=0)).ravel(), fields)
     mass = float(scalar_mass.sum())
     outer0 = second[0, :, 0, :]
-    omega2 = scipy.linalg.eigvalsh(cms.stiffnessMatrixReduced, cms.massMatrixReduced)
     return PanelModel(fem=fem, cms=cms, mass=mass, centroid=first[0] / mass,
                       inertia_about_origin=np.trace(outer0) * np.eye(3) - outer0,
-                      frequencies_hz=np.sqrt(np.abs(omega2)) / (2.0 * np.pi),
+                      frequencies_hz=np.asarray(fem.GetEigenFrequenciesHz()),
                       first_moments=first, second_moments=second)
 
 

@@ -86,9 +86,33 @@ def test_first_bending_frequency(model):
     assert model.first_frequency_hz == pytest.approx(beam, rel=0.03)
     assert plate < model.first_frequency_hz < 1.02 * plate
     assert 0.3 < model.first_frequency_hz < 2.0  # docs/interpretations.md, 5: realistic range of such panels
-    # The reduced model's values are Rayleigh quotients of the modes; scipy's shift-invert
-    # eigensolve of the ill-conditioned thin-plate K is only good to about 1e-5.
-    np.testing.assert_allclose(model.frequencies_hz, model.fem.GetEigenFrequenciesHz(), rtol=1e-4)
+    # The modes are the Ritz vectors of their span: M-orthonormal, and the reduced stiffness is
+    # the diagonal of the Ritz values, which are the model's frequencies.
+    np.testing.assert_allclose(model.cms.massMatrixReduced, np.eye(model.mode_count), atol=1e-12)
+    np.testing.assert_allclose(model.cms.stiffnessMatrixReduced, np.diag((2 * np.pi * model.frequencies_hz)**2),
+                               rtol=1e-15, atol=0)
+
+
+def test_projection_is_exact_where_float64_cancels():
+    """A chain of 1e12 springs (a thin plate's stiff directions) grounded by unit springs, and
+    nearly rigid vectors: x^T K x cancels terms of 1e12 down to about 1e3, where float64 loses
+    about 7 digits, in an order that depends on the BLAS kernel. The double-double projection
+    is the exact rational value rounded, to 2 ulp."""
+    from fractions import Fraction
+    import scipy.sparse
+
+    n = 400
+    rng = np.random.default_rng(4)
+    difference = scipy.sparse.diags([np.ones(n - 1), -np.ones(n - 1)], [0, 1], shape=(n - 1, n))
+    stiffness = (1e12 * difference.T @ difference + scipy.sparse.identity(n)).tocsr()
+    basis = 1.0 + 1e-6 * rng.normal(size=(n, 2))
+    exact = np.array([[float(sum(Fraction(float(basis[i, a])) * Fraction(float(k)) * Fraction(float(basis[j, b]))
+                                 for i, j, k in zip(*scipy.sparse.find(stiffness), strict=True)))
+                       for b in range(2)] for a in range(2)])
+    accurate = panel._accurate_projection(basis, stiffness)
+    np.testing.assert_allclose(accurate, exact, rtol=4.5e-16, atol=0)
+    plain = basis.T @ (stiffness @ basis)
+    assert np.abs(plain - exact).max() > 1e-9 * np.abs(exact).max()   # float64 alone does lose them
 
 
 @pytest.mark.slow
