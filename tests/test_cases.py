@@ -27,7 +27,11 @@ def paper(case, connection, metric):
 
 
 def assert_regression(case, connection, metrics):
-    """The stored metrics of a run with the default parameters, each within its tolerance."""
+    """The stored metrics of a run with the default parameters, each within its tolerance: the
+    power of ten at least 100x the largest change measured under round-off (the panel and run
+    under OPENBLAS_CORETYPE=Prescott, the run under exudynCPPfast, initial rates or flywheel
+    speed scaled by 1 + 1e-15). Flywheel, largest error: 1.4e-9. flywheel_spin, largest and
+    final error: 1.9e-10 and 1.6e-9."""
     for name, stored in REGRESSION[case][connection].items():
         assert metrics[name] == pytest.approx(stored["value"], rel=stored["rel"]), name
 

@@ -76,17 +76,24 @@ def test_ideal_joint_turns_like_one_rigid_body():
 
 
 REGRESSION = json.loads((Path(__file__).parent / "data" / "free_regression.json").read_text())
-# Relative tolerances: the free case has no impacts, so it is deterministic; these leave room
-# for BLAS and compiler differences between machines, not for model changes (the panel build
-# is repeatable: models/panel.py fixes the eigensolver's start vector).
-REGRESSION_TOLERANCE = {"bus_angular_velocity_final_rad_s": 1e-6, "panel_first_frequency_hz": 1e-6,
-                        "camera_attitude_error_max_deg": 1e-4, "camera_attitude_error_final_deg": 1e-3,
-                        "bearing_excursion_max_m": 1e-4, "bearing_excursion_axial_m": 1e-3}
+# Relative tolerances, each the power of ten at least 100x the largest change measured under
+# round-off (largest over both connections): the panel built and the runs made under
+# OPENBLAS_CORETYPE=Prescott and Sandybridge (another SIMD path for the eigensolver and every
+# BLAS call), under exudynCPPfast (EXUDYN_MODULE=fast: another build of the solver), and with the
+# initial rates scaled by 1 ± 1e-15: final ω 3.9e-11, panel frequency 4.3e-12, largest and final
+# attitude error 3.1e-11 and 4.8e-9, largest and axial excursion 1.9e-11 and 1.2e-9. Before the
+# panel's exact Ritz projection (models/panel.py) the BLAS path alone moved the frequency by
+# 1.4e-5 and the final ω by 2.9e-6.
+REGRESSION_TOLERANCE = {"bus_angular_velocity_final_rad_s": 1e-8, "panel_first_frequency_hz": 1e-9,
+                        "camera_attitude_error_max_deg": 1e-8, "camera_attitude_error_final_deg": 1e-6,
+                        "bearing_excursion_max_m": 1e-8, "bearing_excursion_axial_m": 1e-6}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("connection", ["ideal", "magnetic"])
 def test_regression_of_free_case_metrics(free_runs, connection):
+    """The free case has no impacts, so round-off moves its metrics only as far as measured
+    above: the tolerances hold on other machines and stay far below a model change."""
     metrics = free_runs[connection].metrics
     for name, stored in REGRESSION[connection].items():
         assert metrics[name] == pytest.approx(stored, rel=REGRESSION_TOLERANCE[name]), name
