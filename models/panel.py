@@ -17,9 +17,9 @@ from __future__ import annotations
 import contextlib
 import functools
 import hashlib
-import math
 import importlib.metadata
 import json
+import math
 import os
 import tempfile
 from dataclasses import dataclass
@@ -234,8 +234,8 @@ def _accurate_projection(basis, matrix) -> np.ndarray:
 def _repeatable_eigensolver():
     """Exudyn's sparse Craig-Bampton modes come from scipy's eigsh, which starts ARPACK from a
     random vector: two builds of the same panel differed by 6e-5 in frequency. A fixed start
-    vector makes every build the same (eigsh is imported inside the Exudyn function, so
-    replacing it in scipy for the duration of the build is enough)."""
+    vector makes every build on one machine the same (eigsh is imported inside the Exudyn
+    function, so replacing it in scipy for the duration of the build is enough)."""
     import scipy.sparse.linalg as sparse_linalg
 
     eigsh = sparse_linalg.eigsh
