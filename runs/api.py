@@ -319,8 +319,9 @@ def build_report(out: Path | str, params: Mapping | None = None, command: str = 
                  publish: Path | str | None = None) -> Path:
     """`out`/REPORT.md from what `out` holds (runs and studies); `publish`: copy it there too."""
     from runs.report import report
+    from runs.tools.replay import report_stills
 
-    path = report.build(Path(out), parameters(params), command)
+    path = report.build(Path(out), parameters(params), command, report_stills(Path(out), Path(out) / "figures"))
     print(f"report -> {path}", flush=True)
     if publish is not None:
         print(f"report copied -> {report.publish(Path(out), Path(publish))}", flush=True)
@@ -356,9 +357,10 @@ def stability(out: Path | str = "results", params: Mapping | None = None, overwr
     returns the JSON file. Refused like a run: bad input and impossible bearings."""
     resolved = parameters(params)
     check_runnable(["magnetic"], {**resolved, "mag_controller": "digital"}, allow_unstable=False, case=CASES["free"])
+    from runs.analysis import stability_review
     from runs.report import stability as review
 
-    path = review.write(Path(out), resolved, overwrite)
+    path = stability_review.write(Path(out), resolved, overwrite, review.plot_review)
     if verbose:
         import json
 

@@ -130,6 +130,17 @@ def test_nothing_imports_the_command_line():
     assert importers == []
 
 
+def test_reports_present_and_do_not_compute():
+    """The report formats what runs, studies and reviews stored: the linearisation
+    (runs.core.linearize) and the renders (runs.tools) stay below it."""
+    below = ("runs.core.linearize", "runs.tools")
+    importers = [p.relative_to(ROOT).as_posix() for p in (ROOT / "runs" / "report").rglob("*.py")
+                 for node in ast.walk(ast.parse(p.read_text(encoding="utf-8")))
+                 if isinstance(node, ast.Import) and any(a.name.startswith(below) for a in node.names)
+                 or isinstance(node, ast.ImportFrom) and (node.module or "").startswith(below)]
+    assert importers == []
+
+
 def test_no_text_points_outside_the_repository():
     words = ("MODEL" + "-NOTES", "../" + "shared", "DEVELOPERS" + ".md")    # not spelt out: this file is read too
     texts = [p for p in ROOT.rglob("*") if p.is_file() and p.suffix in (".py", ".md", ".toml", ".txt")

@@ -14,8 +14,8 @@ from models.parameters import resolve
 from runs.analysis import stability
 from runs.analysis.harmonics import planar_harmonics
 from runs.api import run_case
-from runs.report.scan import rigid_rotor_prediction
-from runs.report.stability import notch_review
+from runs.analysis.rigid_rotor import rigid_rotor_prediction
+from runs.analysis.stability_review import notch_review
 
 
 @pytest.mark.parametrize("multiple", [1.0, 2.0])

@@ -11,6 +11,7 @@ from models.paper_results import COLLISION_WINDOW_S, published
 from runs.core.cases import CASES
 from runs.core.outputs import run_folder
 from runs.report import pointing_plots
+from runs.report.numbers import number
 from runs.report.plots import ERROR_FLOOR_DEG
 from runs.sweeps import ensemble as ensembles_module
 from runs.sweeps.ensemble import DEFAULT_RELATIVE, scaled_spread
@@ -37,14 +38,6 @@ def load_ensembles(out: Path) -> dict:
     return found
 
 
-def number(value) -> str:
-    if value is None:
-        return "n/a"
-    if isinstance(value, int):
-        return str(value)
-    return f"{value:.3g}" if abs(value) >= 1e-3 or value == 0 else f"{value:.2e}"
-
-
 def metric_of(ensembles, case: str, connection: str, metric: str) -> dict | None:
     """The statistics of `metric` in the ensemble of (case, connection), with its scaled spread
     and whether that makes it chaotic; None without that ensemble or metric."""
@@ -67,15 +60,11 @@ def _digits(statistics: dict) -> int:
     return int(min(6, max(3, 1 + math.ceil(math.log10(median / width)))))
 
 
-def _number(value, digits: int) -> str:
-    return number(value) if digits == 3 or isinstance(value, int) else f"{value:#.{digits}g}"
-
-
 def distribution(statistics: dict) -> str:
     """'median [5 %, 95 %] (n)', with the digits that tell a narrow range's ends apart."""
     d = _digits(statistics)
-    return (f"{_number(statistics['median'], d)} [{_number(statistics['q05'], d)}, "
-            f"{_number(statistics['q95'], d)}] ({statistics['count']})")
+    return (f"{number(statistics['median'], d)} [{number(statistics['q05'], d)}, "
+            f"{number(statistics['q95'], d)}] ({statistics['count']})")
 
 
 def placed(paper: float, statistics: dict) -> str:
@@ -95,22 +84,26 @@ def ensemble_cell(statistics: dict | None, paper: float | None = None) -> str:
     if statistics["chaotic"]:
         where = f"; paper {placed(paper, statistics)}" if paper is not None else ""
         d = _digits(statistics)
-        return (f"chaotic: 5-95 % {_number(statistics['q05'], d)} to {_number(statistics['q95'], d)} over "
+        return (f"chaotic: 5-95 % {number(statistics['q05'], d)} to {number(statistics['q95'], d)} over "
                 f"{statistics['count']} samples{where}")
     return f"deterministic: spread {statistics['spread']:.1e} over {statistics['count']} samples"
 
 
-def _value(summary, statistics, metric: str) -> str:
-    """A table cell: the ensemble's distribution where the metric is chaotic, else the run's number."""
+def shown(ensembles, case: str, connection: str, metrics, metric: str) -> str:
+    """A cell of a run's `metric` (`metrics`: the run's, or None): the distribution of the case's
+    ensemble where it shows the metric chaotic, else the run's number."""
+    statistics = metric_of(ensembles, case, connection, metric)
     if is_chaotic(statistics):
         return distribution(statistics)
-    return number(summary["metrics"].get(metric)) if summary else "n/a"
+    return number((metrics or {}).get(metric))
 
 
-def _central(summary, statistics, metric: str):
+def central(ensembles, case: str, connection: str, metrics, metric: str):
+    """The ensemble's median where it shows the metric chaotic, else the run's value."""
+    statistics = metric_of(ensembles, case, connection, metric)
     if is_chaotic(statistics):
         return statistics["median"]
-    return summary["metrics"].get(metric) if summary else None
+    return (metrics or {}).get(metric)
 
 
 POINTING_COLUMNS = (("pointing_ape_max_arcsec", "APE max"), ("pointing_rpe_max_arcsec", "RPE max"),
@@ -151,15 +144,14 @@ def pointing_lines(summaries, ensembles, out: Path, figures: Path, params) -> li
                   "|---" * (len(POINTING_COLUMNS) + 2) + "|"]
         for connection in connections:
             summary = summaries[(case, connection)]
-            cells = [_value(summary, metric_of(ensembles, case, connection, metric), metric)
-                     for metric, _ in POINTING_COLUMNS]
+            cells = [shown(ensembles, case, connection, summary["metrics"], metric) for metric, _ in POINTING_COLUMNS]
             lines.append(f"| {connection} | " + " | ".join(cells) + f" | {_peak(summary, params)} |")
         mechanical, magnetic = summaries.get((case, "clearance")), summaries.get((case, "magnetic"))
         if mechanical and magnetic:
             ratios = []
             for metric, label in POINTING_COLUMNS:
-                a = _central(mechanical, metric_of(ensembles, case, "clearance", metric), metric)
-                b = _central(magnetic, metric_of(ensembles, case, "magnetic", metric), metric)
+                a = central(ensembles, case, "clearance", mechanical["metrics"], metric)
+                b = central(ensembles, case, "magnetic", magnetic["metrics"], metric)
                 if a is not None and b:
                     ratios.append(f"{label} {a / b:.3g}")
             if ratios:

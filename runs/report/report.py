@@ -13,6 +13,7 @@ from runs.analysis.metrics import contact_episodes
 from runs.report import plots, pointing_report, scan, stability, studies, touchdown
 from runs.core.cases import CASES
 from runs.core.outputs import load_sensor, move_into_place, run_folder
+from runs.report.numbers import number
 
 REPORT = "REPORT.md"
 FACTOR = 3.0   # a reproduced number within this factor of the paper's counts as matching
@@ -126,11 +127,11 @@ def _figures(summaries, out: Path, figures: Path, params) -> list[tuple[str, str
                      "Fig. 6: spacecraft attitude angles and angular velocities, free-floating case."))
     plots.maneuver_profiles(params, figures / "fig07_09_maneuver_profiles.png")
     made.append(("fig07_09_maneuver_profiles.png", "Figs. 7 and 9: the two maneuver profiles."))
-    for case, number in (("sinusoidal", "08"), ("polynomial", "10"), ("flywheel", "11"), ("flywheel_spin", "11")):
+    for case, figure in (("sinusoidal", "08"), ("polynomial", "10"), ("flywheel", "11"), ("flywheel_spin", "11")):
         if folders(case):
-            name = f"fig{number}_{case}_camera_attitude_error.png"
+            name = f"fig{figure}_{case}_camera_attitude_error.png"
             plots.camera_attitude_error(folders(case), figures / name, f"{case}: camera attitude error")
-            made.append((name, f"Fig. {int(number)}: camera attitude error relative to the bus, {case} case."))
+            made.append((name, f"Fig. {int(figure)}: camera attitude error relative to the bus, {case} case."))
     for case in ("flywheel", "flywheel_spin"):
         if folders(case):
             name = f"fig11_{case}_spectrum.png"
@@ -140,25 +141,14 @@ def _figures(summaries, out: Path, figures: Path, params) -> list[tuple[str, str
     return made
 
 
-def _stills(summaries, out: Path, figures: Path) -> list[tuple[str, str]]:
-    from runs.tools.replay import render_still
-
-    made = []
-    for case in CASES:
-        if (case, "clearance") in summaries and "docs/scan.md" not in CASES[case].paper_reference:
-            name = f"still_{case}_clearance.png"
-            render_still(run_folder(out, case, "clearance"), figures / name, size=(960, 540), scale=200.0)
-            made.append((name, f"{case}, mechanical bearing, final state, camera motion relative to the bus x200."))
-    return made
-
-
-def build(out: Path, params, command: str) -> Path:
-    """Write `out`/REPORT.md and `out`/figures/ from the finished runs under `out`."""
+def build(out: Path, params, command: str, stills=()) -> Path:
+    """Write `out`/REPORT.md and `out`/figures/ from the finished runs under `out`; `stills`:
+    (file name, caption) of renders already in `out`/figures/ (runs.tools.replay.report_stills)."""
     summaries = _load(out)
     ensembles = pointing_report.load_ensembles(out)
     figures = out / "figures"
     figures.mkdir(parents=True, exist_ok=True)
-    made = _figures(summaries, out, figures, params) + _stills(summaries, out, figures)
+    made = _figures(summaries, out, figures, params) + list(stills)
     rows = comparison_rows(summaries, ensembles)
     changed = [f"`{name} = {value!r}`" for name, value in params.items() if value != PARAMETERS[name].value]
     lines = [
@@ -180,8 +170,8 @@ def build(out: Path, params, command: str) -> Path:
     ]
     for case, connection, metric, paper, ours, ratio, result, statistics in rows:
         mark = "yes" if _within(ratio) else "**no**"
-        lines.append(f"| {case} | {connection} | {metric} [{result.unit}] | {pointing_report.number(paper)} | "
-                     f"{pointing_report.number(ours)} | {pointing_report.number(ratio)} | {mark} | "
+        lines.append(f"| {case} | {connection} | {metric} [{result.unit}] | {number(paper)} | "
+                     f"{number(ours)} | {number(ratio)} | {mark} | "
                      f"{pointing_report.ensemble_cell(statistics, paper)} |")
     misses = [(case, connection, metric) for case, connection, metric, _, _, ratio, _, _ in rows
               if case != "flywheel_spin" and not _within(ratio)]
@@ -201,7 +191,7 @@ def build(out: Path, params, command: str) -> Path:
     lines += ["## Runs", "", "| case | connection | simulated [s] | wall [s] | steps | camera error max [deg] |",
               "|---|---|---|---|---|---|"]
     for (case, connection), summary in summaries.items():
-        error = pointing_report.number(summary["metrics"]["camera_attitude_error_max_deg"])
+        error = number(summary["metrics"]["camera_attitude_error_max_deg"])
         lines.append(f"| {case} | {connection} | {summary['simulated_time_s']:g} | {summary['wall_time_s']:.1f} | "
                      f"{summary['solver']['steps']} | {error} |")
     lines += ["", "## Figures", ""]

@@ -12,17 +12,15 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (backend first: no display needed)
 import numpy as np  # noqa: E402
 
-import dataclasses  # noqa: E402
-
 from joints.magnetic_law import radial_law  # noqa: E402
-from models.geometry import radial_bearing_positions  # noqa: E402
-from runs.analysis.campbell import unbalance_response  # noqa: E402
 from runs.analysis.harmonics import planar_harmonics  # noqa: E402
 from models.geometry import clearance_tilt_limit  # noqa: E402
 from runs.analysis.metrics import ARCSEC_PER_DEG  # noqa: E402
+from runs.analysis.rigid_rotor import rigid_rotor_prediction  # noqa: E402
 from runs.analysis.spectra import jitter_spectrum  # noqa: E402
 from runs.core.cases import CASES  # noqa: E402
 from runs.core.outputs import load_sensor, run_folder  # noqa: E402
+from runs.report.numbers import number  # noqa: E402
 from runs.sweeps import table  # noqa: E402
 from runs.sweeps.engine import SPEC, TABLE  # noqa: E402
 from runs.sweeps.studies import SCAN_STUDIES, folder as study_folder  # noqa: E402
@@ -32,14 +30,6 @@ MANEUVERS = (("sinusoidal", "sinusoidal_controlled"), ("polynomial", "polynomial
 CONNECTIONS = ("ideal", "clearance", "magnetic")
 _STYLE = {"ideal": dict(color="k", lw=1.4), "clearance": dict(color="tab:red", lw=0.8),
           "magnetic": dict(color="tab:blue", lw=0.8)}
-
-
-def _fmt(value, digits=3) -> str:
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "n/a"
-    if value == 0:
-        return "0"
-    return f"{value:.{digits}g}" if 1e-3 <= abs(value) < 1e4 else f"{value:.{digits - 1}e}"
 
 
 def _times(count: int) -> str:
@@ -68,12 +58,12 @@ def _scan_table(summaries, case: str) -> list[str]:
             continue
         m = summary["metrics"]
         lines.append(
-            f"| {connection} | {_fmt(m['camera_attitude_error_max_deg'])} | "
-            f"{_fmt(m['camera_attitude_error_rms_arcsec'])} | {_fmt(m['jitter_peak_to_peak_deg'])} | "
-            f"{_fmt(m.get('bus_jitter_rms_deg'))} | {_fmt(m.get('bus_attitude_error_max_deg'))} | "
-            f"{_fmt(m.get('bearing_force_1x_n'))} / {_fmt(m.get('bearing_force_2x_n'))} | "
-            f"{_fmt(m.get('bearing_moment_1x_nm'))} / {_fmt(m.get('bearing_moment_2x_nm'))} | "
-            f"{m.get('contact_events_total', '-')} | {_fmt(m.get('friction_work_j'))} |")
+            f"| {connection} | {number(m['camera_attitude_error_max_deg'])} | "
+            f"{number(m['camera_attitude_error_rms_arcsec'])} | {number(m['jitter_peak_to_peak_deg'])} | "
+            f"{number(m.get('bus_jitter_rms_deg'))} | {number(m.get('bus_attitude_error_max_deg'))} | "
+            f"{number(m.get('bearing_force_1x_n'))} / {number(m.get('bearing_force_2x_n'))} | "
+            f"{number(m.get('bearing_moment_1x_nm'))} / {number(m.get('bearing_moment_2x_nm'))} | "
+            f"{m.get('contact_events_total', '-')} | {number(m.get('friction_work_j'))} |")
     return lines
 
 
@@ -85,16 +75,16 @@ def _scan_findings(summaries, out: Path, params) -> list[str]:
         return lines
     force, moment = reference["unbalance_force_n"], reference["unbalance_moment_nm"]
     arm = params["camera_centroid"][2] - params["bearing_center_z"]
-    lines.append(f"- The unbalance alone, on a camera turning about a fixed axis: U_s Ω² = {_fmt(force)} N and "
-                 f"U_d Ω² = {_fmt(moment)} N m, or {_fmt(moment + force * arm)} N m about the bearing centre (the "
+    lines.append(f"- The unbalance alone, on a camera turning about a fixed axis: U_s Ω² = {number(force)} N and "
+                 f"U_d Ω² = {number(moment)} N m, or {number(moment + force * arm)} N m about the bearing centre (the "
                  f"static part acts at the centroid, {arm:g} m above it; tests/test_scan.py checks both to 1 %).")
     ideal = summaries.get(("scan", "ideal"))
     if ideal:
         m = ideal["metrics"]
-        lines.append(f"- Ideal joint: the bus carries {_fmt(m['bearing_force_1x_n'])} N at 1x, "
+        lines.append(f"- Ideal joint: the bus carries {number(m['bearing_force_1x_n'])} N at 1x, "
                      f"{m['bearing_force_1x_n'] / force:.2f} of U_s Ω²: the free bus moves with the load (its "
                      f"effective mass at the bearing, rotation included, is not infinite), and it jitters by "
-                     f"{_fmt(m['bus_jitter_rms_deg'])} deg rms ({_fmt(m['bus_jitter_rms_deg'] * ARCSEC_PER_DEG)} "
+                     f"{number(m['bus_jitter_rms_deg'])} deg rms ({number(m['bus_jitter_rms_deg'] * ARCSEC_PER_DEG)} "
                      f"arcsec) at the scan frequency, far above the 0.05 Hz the attitude control can reject.")
     clearance = summaries.get(("scan", "clearance"))
     if clearance:
@@ -102,11 +92,12 @@ def _scan_findings(summaries, out: Path, params) -> list[str]:
         limit = math.degrees(float(clearance_tilt_limit(params["clearance_radial"], params)))
         lines.append(f"- Clearance bearing: any unbalance moment tilts the journal until it touches both planes, so "
                      f"the camera error is the geometric limit atan(2c/L) = {limit:.4f} deg "
-                     f"({_fmt(m['camera_attitude_error_rms_deg'])} deg rms) and turns with the scan: "
-                     f"{_fmt(m['jitter_peak_to_peak_deg'])} deg peak to peak at {_fmt(m['dominant_frequency_hz'])} Hz. "
+                     f"({number(m['camera_attitude_error_rms_deg'])} deg rms) and turns with the scan: "
+                     f"{number(m['jitter_peak_to_peak_deg'])} deg peak to peak at "
+                     f"{number(m['dominant_frequency_hz'])} Hz. "
                      f"The journal rides the bearing wall ({m['contact_events_total']} contact onsets, most in the "
-                     f"first seconds), the friction dissipates {_fmt(m.get('friction_work_j'))} J and the bus "
-                     f"carries {_fmt(m['bearing_force_1x_n'])} N at 1x.")
+                     f"first seconds), the friction dissipates {number(m.get('friction_work_j'))} J and the bus "
+                     f"carries {number(m['bearing_force_1x_n'])} N at 1x.")
     magnetic = summaries.get(("scan", "magnetic"))
     if magnetic:
         m = magnetic["metrics"]
@@ -116,31 +107,17 @@ def _scan_findings(summaries, out: Path, params) -> list[str]:
         error = load_sensor(run_folder(out, "scan", "magnetic"), "camera_attitude_error")
         tilt = float(np.mean(error[error[:, 0] >= CASES["scan"].quiet_from(magnetic["parameters"]), 3]))
         lines.append(f"- Magnetic bearings: quasi-statically the tilt is the moment over the bearings' tilt stiffness "
-                     f"k_r L²/2 = {_fmt(tilt_stiffness)} N m/rad, so {_fmt(m['bearing_moment_1x_nm'])} N m tilts the "
-                     f"camera by {_fmt(predicted)} deg; the run's mean tilt is {_fmt(tilt)} deg (the tilt turns with "
-                     f"the scan, its size nearly constant; the rest: the tilt mode's dynamics and the spin's "
-                     f"gyroscopic coupling). The error stays under {_fmt(m['camera_attitude_error_max_deg'])} deg.")
+                     f"k_r L²/2 = {number(tilt_stiffness)} N m/rad, so {number(m['bearing_moment_1x_nm'])} N m "
+                     f"tilts the camera by {number(predicted)} deg; the run's mean tilt is {number(tilt)} deg (the "
+                     f"tilt turns with the scan, its size nearly constant; the rest: the tilt mode's dynamics and "
+                     f"the spin's gyroscopic coupling). The error stays under "
+                     f"{number(m['camera_attitude_error_max_deg'])} deg.")
         if clearance:
             ratio = clearance["metrics"]["camera_attitude_error_rms_deg"] / m["camera_attitude_error_rms_deg"]
             lines.append(f"- Scanning, the mechanical bearing's camera error is {ratio:.0f}x the magnetic one's "
                          "(rms): both are set by the unbalance moment, against the clearance or the magnetic "
                          "stiffness.")
     return lines
-
-
-def rigid_rotor_prediction(params, notch: bool) -> tuple[float, float]:
-    """(1x net bearing force [N], tilt [deg]) of the camera as a rigid rotor on its two radial
-    bearings fixed in space (runs.analysis.campbell.unbalance_response), with the closed-loop
-    stiffness and damping at 1x, or with an ideal notch only the stators' passive stiffness."""
-    law = radial_law(params)
-    if notch:
-        law = dataclasses.replace(law, kp=0.0, kd=0.0)
-    centroid = params["camera_centroid"][2]
-    bearings = [(at[2] - centroid, law.stiffness, law.damping) for at in radial_bearing_positions(params)]
-    force, tilt = unbalance_response(params["camera_mass"], params["camera_inertia"][0], params["camera_inertia"][2],
-                                     bearings, abs(params["scan_rate"]), params["camera_static_unbalance"],
-                                     params["camera_dynamic_unbalance"])
-    return force, math.degrees(tilt)
 
 
 def _notch_depth(folder: Path, summary) -> float | None:
@@ -169,17 +146,17 @@ def _notch_lines(summaries, out: Path, params) -> list[str]:
              "rigid rotor: 1x force [N] | rigid rotor: tilt [deg] |", "|---|---|---|---|---|---|---|"]
     for label, summary, notch in (("without notch (`scan`)", off, False), ("with notch (`scan_notch`)", on, True)):
         m = summary["metrics"]
-        lines.append(f"| {label} | {_fmt(m['bearing_force_1x_n'])} | {_fmt(m['bearing_moment_1x_nm'])} | "
-                     f"{_fmt(m['camera_attitude_error_rms_deg'])} | {_fmt(m['camera_attitude_error_max_deg'])} | "
-                     f"{_fmt(predicted[notch][0])} | {_fmt(predicted[notch][1])} |")
+        lines.append(f"| {label} | {number(m['bearing_force_1x_n'])} | {number(m['bearing_moment_1x_nm'])} | "
+                     f"{number(m['camera_attitude_error_rms_deg'])} | {number(m['camera_attitude_error_max_deg'])} | "
+                     f"{number(predicted[notch][0])} | {number(predicted[notch][1])} |")
     depth = _notch_depth(run_folder(out, "scan_notch", "magnetic"), on)
     ratio = on["metrics"]["bearing_force_1x_n"] / off["metrics"]["bearing_force_1x_n"]
     passive = 2.0 * 2.0 * params["mag_ks_radial"]
     lines += ["", f"- The notch works as designed: the synchronous part of what the radial controllers see falls to "
-              f"{_fmt(depth)} of the rotor's 1x displacement, so they no longer react to the unbalance.",
+              f"{number(depth)} of the rotor's 1x displacement, so they no longer react to the unbalance.",
               f"- But the force on the bus does not drop: {ratio:.3f}x without the notch (the rigid rotor on fixed "
               f"bearings: {predicted[True][0] / predicted[False][0]:.3f}x). Without the controllers' 1x stiffness "
-              f"the stators' passive 2 k_s ({_fmt(passive)} N/m for both bearings, paper sign) holds the rotor, "
+              f"the stators' passive 2 k_s ({number(passive)} N/m for both bearings, paper sign) holds the rotor, "
               f"whose mode on it (sqrt(4 k_s / m) = {math.sqrt(passive / params['camera_mass']) / (2 * math.pi):.3g}"
               f" Hz) lies far above the {abs(params['scan_rate']) / (2 * math.pi):.3g} Hz scan: the rotor stays "
               "subcritical and the bearing still transmits U_s Ω². A notch lowers the transmitted force of a rotor "
@@ -200,9 +177,10 @@ def _spinup_lines(summaries) -> list[str]:
         summary = summaries.get(("scan_spinup", connection))
         if summary:
             m = summary["metrics"]
-            lines.append(f"| {connection} | {_fmt(m.get('scan_within_1_percent_from_s'))} | "
-                         f"{_fmt(m.get('scan_motor_torque_max_nm'))} | {_fmt(m.get('bus_attitude_error_max_deg'))} | "
-                         f"{_fmt(m['camera_attitude_error_max_deg'])} | {m.get('contact_events_total', '-')} |")
+            lines.append(f"| {connection} | {number(m.get('scan_within_1_percent_from_s'))} | "
+                         f"{number(m.get('scan_motor_torque_max_nm'))} | "
+                         f"{number(m.get('bus_attitude_error_max_deg'))} | "
+                         f"{number(m['camera_attitude_error_max_deg'])} | {m.get('contact_events_total', '-')} |")
     return lines
 
 
@@ -222,9 +200,11 @@ def _drive_comparison(summaries, out: Path) -> list[str]:
                 m = summary["metrics"]
                 onsets = _contact_onsets(run_folder(out, case, connection), end(summary["parameters"]))
                 pair[drive] = (m, onsets)
-                lines.append(f"| {prescribed} | {connection} | {drive} | {_fmt(m['camera_attitude_error_max_deg'])} | "
-                             f"{_fmt(m['camera_attitude_error_final_deg'])} | {_fmt(m['jitter_peak_to_peak_deg'])} | "
-                             f"{'-' if onsets is None else onsets} | {_fmt(m.get('bus_attitude_error_max_deg'))} |")
+                lines.append(f"| {prescribed} | {connection} | {drive} | "
+                             f"{number(m['camera_attitude_error_max_deg'])} | "
+                             f"{number(m['camera_attitude_error_final_deg'])} | "
+                             f"{number(m['jitter_peak_to_peak_deg'])} | "
+                             f"{'-' if onsets is None else onsets} | {number(m.get('bus_attitude_error_max_deg'))} |")
             if connection != "ideal" and len(pair) == 2:
                 (p, p_onsets), (c, c_onsets) = pair["prescribed"], pair["controlled"]
                 rattle = ""
@@ -233,11 +213,11 @@ def _drive_comparison(summaries, out: Path) -> list[str]:
                               f"{_times(c_onsets)} (controlled)")
                 findings.append(
                     f"- {prescribed}, {connection}: largest camera error "
-                    f"{_fmt(p['camera_attitude_error_max_deg'])} deg "
-                    f"prescribed, {_fmt(c['camera_attitude_error_max_deg'])} deg controlled "
+                    f"{number(p['camera_attitude_error_max_deg'])} deg "
+                    f"prescribed, {number(c['camera_attitude_error_max_deg'])} deg controlled "
                     f"({c['camera_attitude_error_max_deg'] / p['camera_attitude_error_max_deg']:.2f}x); "
-                    f"post-maneuver jitter {_fmt(p['jitter_peak_to_peak_deg'])} -> "
-                    f"{_fmt(c['jitter_peak_to_peak_deg'])} "
+                    f"post-maneuver jitter {number(p['jitter_peak_to_peak_deg'])} -> "
+                    f"{number(c['jitter_peak_to_peak_deg'])} "
                     f"deg peak to peak{rattle}.")
     return lines + [""] + findings
 
@@ -259,19 +239,19 @@ def _effects_lines(out: Path) -> list[str]:
         lines += [f"Unbalance, {connection} bearing (8 s of scan):", "",
                   "| U_s [kg m] | U_d [kg m²] | camera error rms [deg] | bus jitter rms [deg] | force 1x [N] | "
                   "moment 1x [N m] |", "|---|---|---|---|---|---|"]
-        lines += [f"| {_fmt(r['camera_static_unbalance'])} | {_fmt(r['camera_dynamic_unbalance'])} | "
-                  f"{_fmt(r['camera_attitude_error_rms_deg'])} | {_fmt(r.get('bus_jitter_rms_deg'))} | "
-                  f"{_fmt(r.get('bearing_force_1x_n'))} | {_fmt(r.get('bearing_moment_1x_nm'))} |" for r in rows]
+        lines += [f"| {number(r['camera_static_unbalance'])} | {number(r['camera_dynamic_unbalance'])} | "
+                  f"{number(r['camera_attitude_error_rms_deg'])} | {number(r.get('bus_jitter_rms_deg'))} | "
+                  f"{number(r.get('bearing_force_1x_n'))} | {number(r.get('bearing_moment_1x_nm'))} |" for r in rows]
         lines.append("")
     rows = _study_rows(out, "scan_friction_clearance")
     if rows:
         lines += ["Friction, clearance bearing (8 s of scan):", "",
                   "| μ | camera error rms [deg] | camera jitter p-p [deg] | bus jitter rms [deg] | force 1x [N] | "
                   "contact onsets | friction work [J] |", "|---|---|---|---|---|---|---|"]
-        lines += [f"| {_fmt(r['friction_coefficient'])} | {_fmt(r['camera_attitude_error_rms_deg'])} | "
-                  f"{_fmt(r['jitter_peak_to_peak_deg'])} | {_fmt(r.get('bus_jitter_rms_deg'))} | "
-                  f"{_fmt(r.get('bearing_force_1x_n'))} | {r.get('contact_events_total', '-')} | "
-                  f"{_fmt(r.get('friction_work_j'))} |" for r in rows]
+        lines += [f"| {number(r['friction_coefficient'])} | {number(r['camera_attitude_error_rms_deg'])} | "
+                  f"{number(r['jitter_peak_to_peak_deg'])} | {number(r.get('bus_jitter_rms_deg'))} | "
+                  f"{number(r.get('bearing_force_1x_n'))} | {r.get('contact_events_total', '-')} | "
+                  f"{number(r.get('friction_work_j'))} |" for r in rows]
         lines.append("")
     return lines
 
@@ -321,9 +301,9 @@ def _scan_rate_lines(out: Path) -> list[str]:
         camera_slope = None if connection == "ideal" else _power(hz, errors)
         jitter_slope = _power(hz, jitter)
         lines.append(f"- {connection}: at {', '.join(f'{h:g}' for h in hz)} Hz the camera error is "
-                     f"{', '.join(_fmt(e) for e in errors)} deg rms"
+                     f"{', '.join(number(e) for e in errors)} deg rms"
                      + (f" (∝ Ω^{camera_slope:.2f})" if camera_slope is not None else "")
-                     + f" and the bus jitter {', '.join(_fmt(j) for j in jitter)} deg rms"
+                     + f" and the bus jitter {', '.join(number(j) for j in jitter)} deg rms"
                      + (f" (∝ Ω^{jitter_slope:.2f})" if jitter_slope is not None else "") + ".")
     if lines:
         lines.append("- The unbalance's loads grow as Ω² (U_s Ω², U_d Ω²). The clearance bearing's error is "
@@ -408,8 +388,8 @@ def report_lines(summaries, out: Path, figures: Path, params) -> list[str]:
              "The paper's cases prescribe the bus's attitude history exactly; `*_controlled` fly the same maneuvers "
              "with the attitude controller on a free-floating bus (camera not scanning, as in the paper).", "",
              *_drive_comparison(summaries, out), ""]
-    ended = [f"- {case}/{connection} ended at t = {_fmt(s['metrics']['ended_at_s'])} s of "
-             f"{_fmt(CASES[case].duration(s['parameters']))} s: "
+    ended = [f"- {case}/{connection} ended at t = {number(s['metrics']['ended_at_s'])} s of "
+             f"{number(CASES[case].duration(s['parameters']))} s: "
              f"{s['metrics']['ended_because']}." for (case, connection), s in summaries.items()
              if s["metrics"].get("ended_because")]
     if ended:

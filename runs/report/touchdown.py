@@ -3,20 +3,8 @@ paper case's magnetic run without the touchdown bearing (the paper's bearing) be
 touchdown variant (runs.core.cases.TOUCHDOWN_VARIANTS), in numbers from the run folders."""
 from __future__ import annotations
 
-import math
-
 from runs.core.cases import TOUCHDOWN_VARIANTS
-
-
-def _fmt(value, digits=3) -> str:
-    """`digits` significant digits; large numbers without an exponent (44200, not 4.42e+04)."""
-    if value is None:
-        return "–"
-    if value == 0:
-        return "0"
-    if abs(value) >= 10**digits:      # where the g format would switch to an exponent
-        return f"{round(value, digits - 1 - math.floor(math.log10(abs(value)))):.0f}"
-    return f"{value:.{digits}g}" if abs(value) >= 1e-3 else f"{value:.{digits - 1}e}"
+from runs.report.numbers import number
 
 
 def _row(case: str, touchdown: str, summary) -> str:
@@ -25,10 +13,10 @@ def _row(case: str, touchdown: str, summary) -> str:
     where = (" beyond the air gap" if excursion > p["mag_air_gap"]
              else " at the touchdown bearing" if m.get("touchdown_contact_events_total") else "")
     penetration = m.get("touchdown_penetration_max_m")
-    return (f"| {case} | {touchdown} | {_fmt(m['camera_attitude_error_max_deg'], 4)} | "
-            f"{_fmt(m['camera_attitude_error_final_deg'])} | {_fmt(excursion * 1e3)}{where} | "
-            f"{_fmt(m.get('touchdown_contact_events_total'))} | {_fmt(m.get('touchdown_contact_force_max_n'))} | "
-            f"{_fmt(None if penetration is None else penetration * 1e6)} |")
+    return (f"| {case} | {touchdown} | {number(m['camera_attitude_error_max_deg'], 4)} | "
+            f"{number(m['camera_attitude_error_final_deg'])} | {number(excursion * 1e3)}{where} | "
+            f"{number(m.get('touchdown_contact_events_total'))} | {number(m.get('touchdown_contact_force_max_n'))} | "
+            f"{number(None if penetration is None else penetration * 1e6)} |")
 
 
 def report_lines(summaries) -> list[str]:

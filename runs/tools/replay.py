@@ -239,6 +239,24 @@ def render_still(run_folder, path, size=DEFAULT_SIZE, scale=1.0, time=None) -> P
     return path
 
 
+REPORT_STILL_SIZE, REPORT_STILL_SCALE = (960, 540), 200.0
+
+
+def report_stills(out: Path, figures: Path) -> list[tuple[str, str]]:
+    """The report's stills into `figures`: the final state of each case's clearance run under
+    `out` (not the scan cases), the camera's motion relative to the bus x200. Returns (file
+    name, caption) pairs, in case order."""
+    made = []
+    for case in CASES:
+        folder = outputs.run_folder(out, case, "clearance")
+        if (folder / "summary.json").exists() and "docs/scan.md" not in CASES[case].paper_reference:
+            name = f"still_{case}_clearance.png"
+            render_still(folder, Path(figures) / name, size=REPORT_STILL_SIZE, scale=REPORT_STILL_SCALE)
+            made.append((name, f"{case}, mechanical bearing, final state, camera motion relative to the bus "
+                               f"x{REPORT_STILL_SCALE:g}."))
+    return made
+
+
 def display_problem() -> str | None:
     """Why no window can open here, or None. Checked before any OpenGL call, since GLFW without
     a display aborts the process instead of raising."""
