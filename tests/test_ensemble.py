@@ -160,3 +160,38 @@ def test_parse_errors_name_the_forms():
         ensemble.parse_perturbation("restitution=norml(0.9,0.01)")
     with pytest.raises(ParameterError, match="normal takes 2 finite numbers"):
         ensemble.parse_perturbation("restitution=normal(0.9)")
+
+
+def test_every_clearance_run_of_the_paper_job_has_an_ensemble():
+    """The clearance bearing's runs are chaotic where it touches: the report prints none of the
+    main job's as a single number, so every case that `paper` runs with it has an ensemble."""
+    from runs.core.cases import CASES
+    from runs.sweeps.studies import ENSEMBLES
+
+    with_clearance = {name for name, case in CASES.items() if case.in_paper
+                      and (case.connections is None or "clearance" in case.connections)}
+    assert with_clearance <= {study.case for study in ENSEMBLES if study.connection == "clearance"}
+
+
+def test_report_prints_a_chaotic_result_as_its_ensembles_distribution():
+    """A table cell is the ensemble's median [5 %, 95 %] (samples) where the metric spreads far
+    beyond the perturbation and the run's number where it does not; a run's early end with a
+    chaotic end time gives the ensemble's times and marks the run's own as one sample."""
+    from runs.report import pointing_report, scan
+
+    ends = [9.69, 18.4, 12.1, None, 15.0, 11.2, 17.3, 10.4]
+    result = {"samples": len(ends), "metrics": {
+        "camera_attitude_error_max_deg": ensemble.metric_statistics([0.115] * 8, seed=0),
+        "jitter_peak_to_peak_deg": ensemble.metric_statistics([0.02, 0.05, 0.09, 0.1, 0.12, 0.03, 0.07, 0.06], 0),
+        "bus_attitude_error_max_deg": ensemble.metric_statistics([0.00187 * (1 + 1e-9 * i) for i in range(8)], 0),
+        "ended_at_s": ensemble.metric_statistics(ends, seed=0)}}
+    ensembles = {("scan_maneuver", "clearance"): result}
+    run = {"jitter_peak_to_peak_deg": 0.102, "bus_attitude_error_max_deg": 0.00187, "ended_at_s": 18.4,
+           "ended_because": "the journal whirls backward"}
+    assert pointing_report.shown(ensembles, "scan_maneuver", "clearance", run, "jitter_peak_to_peak_deg") == \
+        pointing_report.distribution(result["metrics"]["jitter_peak_to_peak_deg"]) == "0.065 [0.0235, 0.113] (8)"
+    assert pointing_report.shown(ensembles, "scan_maneuver", "clearance", run, "bus_attitude_error_max_deg") == \
+        "0.00187"
+    line = scan._ended_line("scan_maneuver", "clearance", {"metrics": run, "parameters": resolve()}, ensembles)
+    assert line.startswith("- scan_maneuver/clearance: 7 of the 8 samples of its ensemble ended early, at t = 12.1 ")
+    assert "this run's end (one sample), at t = 18.4 s: the journal whirls backward." in line

@@ -91,6 +91,6 @@ def test_the_touchdown_section_pairs_each_case_with_its_variant():
                                                 "touchdown_penetration_max_m": 3.2e-5}}
     assert touchdown.report_lines({("free", "magnetic"): off}) == []
     lines = touchdown.report_lines({("free", "magnetic"): off, ("free_touchdown", "magnetic"): on})
-    assert "| free | off | 0.645 | 0.5 | 0.908 beyond the air gap | – | – | – |" in lines
-    assert "| free | on | 0.206 | 0.05 | 0.274 at the touchdown bearing | 19 | 44200 | 32 |" in lines
+    assert "| free | off | 0.6450 | 0.5 | 0.908 beyond the air gap | n/a | n/a | n/a |" in lines
+    assert "| free | on | 0.2060 | 0.05 | 0.274 at the touchdown bearing | 19 | 4.42e+04 | 32 |" in lines
     assert "Reaching the touchdown bearing: free." in lines

@@ -28,6 +28,9 @@ ENSEMBLE_FIGURES = (("polynomial", "clearance", "jitter_amplitude_deg"),
                     ("flywheel_spin", "clearance", "jitter_amplitude_deg"))
 
 
+ONE_SAMPLE = " (one sample)"   # marks a number of one run of a chaotic quantity, where no ensemble has it
+
+
 def load_ensembles(out: Path) -> dict:
     """(case, connection) -> ensemble.json of the studies' ensembles found under `out`."""
     found = {}

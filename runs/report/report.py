@@ -86,30 +86,29 @@ def findings(summaries, out: Path, ensembles=None) -> list[str]:
     ensembles = ensembles or {}
     polynomial = summaries.get(("polynomial", "clearance"))
     if polynomial:
-        episodes = contact_episodes(load_sensor(run_folder(out, "polynomial", "clearance"), "contact_force"),
-                                    COLLISION_WINDOW_S)
         counted = [pointing_report.metric_of(ensembles, "polynomial", "clearance", name)
                    for name in (f"contact_episodes_first_{COLLISION_WINDOW_S:g}s", "contact_events_total")]
-        over = (f" (over the ensemble: {pointing_report.distribution(counted[0])} episodes, "
-                f"{pointing_report.distribution(counted[1])} onsets)" if all(counted) else "")
-        lines.append(f"- polynomial, mechanical: {episodes} separate contact episodes in the first "
+        if all(pointing_report.is_chaotic(c) for c in counted):    # the ensemble's counts, not one sample
+            shown = [pointing_report.distribution(c) for c in counted]
+            visible = counted[0]["q05"] > 0
+        else:
+            episodes = contact_episodes(load_sensor(run_folder(out, "polynomial", "clearance"), "contact_force"),
+                                        COLLISION_WINDOW_S)
+            shown, visible = [episodes, polynomial["metrics"]["contact_events_total"]], episodes > 0
+        lines.append(f"- polynomial, mechanical: {shown[0]} separate contact episodes in the first "
                      f"{COLLISION_WINDOW_S:g} s at the 10 ms sampling of contact_force "
-                     f"({polynomial['metrics']['contact_events_total']} contact onsets over the run, counted every "
-                     f"step){over}; the paper sees {POLYNOMIAL_COLLISIONS_FIRST_20_S} collisions in its curve -- "
-                     f"collisions are {'visible' if episodes else 'not visible'}.")
+                     f"({shown[1]} contact onsets over the run, counted every step); the paper sees "
+                     f"{POLYNOMIAL_COLLISIONS_FIRST_20_S} collisions in its curve -- "
+                     f"collisions are {'visible' if visible else 'not visible'}.")
     for case in ("flywheel", "flywheel_spin"):
         mechanical, magnetic = summaries.get((case, "clearance")), summaries.get((case, "magnetic"))
         if mechanical and magnetic:
             m, c = magnetic["metrics"], mechanical["metrics"]
-            jitter, onsets = (pointing_report.metric_of(ensembles, case, "clearance", name)
+            jitter, onsets = (pointing_report.shown(ensembles, case, "clearance", c, name)
                               for name in ("jitter_peak_to_peak_deg", "contact_events_total"))
-            over = (f" (over the ensemble: {pointing_report.distribution(jitter)} deg and "
-                    f"{pointing_report.distribution(onsets)} onsets)" if pointing_report.is_chaotic(jitter) and onsets
-                    else "")
             lines.append(f"- {case}: magnetic error {m['camera_attitude_error_max_deg']:.2e} deg falling to "
-                         f"{m['camera_attitude_error_final_deg']:.2e} deg; mechanical jitter "
-                         f"{c['jitter_peak_to_peak_deg']:.2e} deg peak to peak with "
-                         f"{c['contact_events_total']} contact onsets{over}.")
+                         f"{m['camera_attitude_error_final_deg']:.2e} deg; mechanical jitter {jitter} deg peak to "
+                         f"peak with {onsets} contact onsets.")
     return lines
 
 
@@ -186,12 +185,14 @@ def build(out: Path, params, command: str, stills=()) -> Path:
     lines += pointing_report.ensemble_lines(ensembles, out, figures)
     lines += studies.report_lines(out, figures)
     lines += stability.report_lines(out, figures)
-    lines += scan.report_lines(summaries, out, figures, params)
+    lines += scan.report_lines(summaries, ensembles, out, figures, params)
     lines += touchdown.report_lines(summaries)
     lines += ["## Runs", "", "| case | connection | simulated [s] | wall [s] | steps | camera error max [deg] |",
               "|---|---|---|---|---|---|"]
     for (case, connection), summary in summaries.items():
-        error = number(summary["metrics"]["camera_attitude_error_max_deg"])
+        chaotic = pointing_report.is_chaotic(pointing_report.metric_of(ensembles, case, connection,
+                                                                       "camera_attitude_error_max_deg"))
+        error = number(summary["metrics"]["camera_attitude_error_max_deg"]) + pointing_report.ONE_SAMPLE * chaotic
         lines.append(f"| {case} | {connection} | {summary['simulated_time_s']:g} | {summary['wall_time_s']:.1f} | "
                      f"{summary['solver']['steps']} | {error} |")
     lines += ["", "## Figures", ""]

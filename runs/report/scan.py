@@ -21,6 +21,7 @@ from runs.analysis.spectra import jitter_spectrum  # noqa: E402
 from runs.core.cases import CASES  # noqa: E402
 from runs.core.outputs import load_sensor, run_folder  # noqa: E402
 from runs.report.numbers import number  # noqa: E402
+from runs.report.pointing_report import ONE_SAMPLE, central, distribution, is_chaotic, metric_of, shown  # noqa: E402
 from runs.sweeps import table  # noqa: E402
 from runs.sweeps.engine import SPEC, TABLE  # noqa: E402
 from runs.sweeps.studies import SCAN_STUDIES, folder as study_folder  # noqa: E402
@@ -47,28 +48,43 @@ def _contact_onsets(folder: Path, start: float, end: float = math.inf) -> int | 
     return int(((~touching[:-1]) & touching[1:]).sum())
 
 
-def _scan_table(summaries, case: str) -> list[str]:
+SCAN_COLUMNS = ("camera_attitude_error_max_deg", "camera_attitude_error_rms_arcsec", "jitter_peak_to_peak_deg",
+                "bus_jitter_rms_deg", "bus_attitude_error_max_deg", ("bearing_force_1x_n", "bearing_force_2x_n"),
+                ("bearing_moment_1x_nm", "bearing_moment_2x_nm"), "contact_events_total", "friction_work_j")
+SPINUP_COLUMNS = ("scan_within_1_percent_from_s", "scan_motor_torque_max_nm", "bus_attitude_error_max_deg",
+                  "camera_attitude_error_max_deg", "contact_events_total")
+
+
+def _rows(summaries, ensembles, case: str, columns) -> list[str]:
+    """One table row per connection that ran `case`: its cells (pointing_report.shown: a chaotic
+    metric as its ensemble's distribution), a pair of metrics as 'a / b', contact onsets '-'
+    where there is no contact."""
+    def cell(connection, metrics, metric):
+        if metric == "contact_events_total" and metric not in metrics:
+            return "-"
+        return shown(ensembles, case, connection, metrics, metric)
+
+    rows = []
+    for connection in CONNECTIONS:
+        if (case, connection) in summaries:
+            m = summaries[(case, connection)]["metrics"]
+            cells = [" / ".join(cell(connection, m, name) for name in column) if isinstance(column, tuple)
+                     else cell(connection, m, column) for column in columns]
+            rows.append(f"| {connection} | " + " | ".join(cells) + " |")
+    return rows
+
+
+def _scan_table(summaries, ensembles, case: str) -> list[str]:
     lines = ["| connection | camera error max [deg] | camera error rms [arcsec] | camera jitter p-p [deg] | "
              "bus jitter rms [deg] | bus attitude error max [deg] | bearing force 1x / 2x [N] | "
              "bearing moment 1x / 2x [N m] | contact onsets | friction work [J] |",
              "|---|---|---|---|---|---|---|---|---|---|"]
-    for connection in CONNECTIONS:
-        summary = summaries.get((case, connection))
-        if summary is None:
-            continue
-        m = summary["metrics"]
-        lines.append(
-            f"| {connection} | {number(m['camera_attitude_error_max_deg'])} | "
-            f"{number(m['camera_attitude_error_rms_arcsec'])} | {number(m['jitter_peak_to_peak_deg'])} | "
-            f"{number(m.get('bus_jitter_rms_deg'))} | {number(m.get('bus_attitude_error_max_deg'))} | "
-            f"{number(m.get('bearing_force_1x_n'))} / {number(m.get('bearing_force_2x_n'))} | "
-            f"{number(m.get('bearing_moment_1x_nm'))} / {number(m.get('bearing_moment_2x_nm'))} | "
-            f"{m.get('contact_events_total', '-')} | {number(m.get('friction_work_j'))} |")
-    return lines
+    return lines + _rows(summaries, ensembles, case, SCAN_COLUMNS)
 
 
-def _scan_findings(summaries, out: Path, params) -> list[str]:
-    """What the steady scan shows, in numbers from its runs and their closed forms."""
+def _scan_findings(summaries, ensembles, out: Path, params) -> list[str]:
+    """What the steady scan shows, in numbers from its runs (a chaotic one's from its ensemble)
+    and their closed forms."""
     lines = []
     reference = next((summaries[("scan", c)]["metrics"] for c in CONNECTIONS if ("scan", c) in summaries), None)
     if reference is None:
@@ -89,15 +105,16 @@ def _scan_findings(summaries, out: Path, params) -> list[str]:
     clearance = summaries.get(("scan", "clearance"))
     if clearance:
         m = clearance["metrics"]
+        rms, jitter, frequency, onsets, work, force = (
+            shown(ensembles, "scan", "clearance", m, name) for name in (
+                "camera_attitude_error_rms_deg", "jitter_peak_to_peak_deg", "dominant_frequency_hz",
+                "contact_events_total", "friction_work_j", "bearing_force_1x_n"))
         limit = math.degrees(float(clearance_tilt_limit(params["clearance_radial"], params)))
         lines.append(f"- Clearance bearing: any unbalance moment tilts the journal until it touches both planes, so "
-                     f"the camera error is the geometric limit atan(2c/L) = {limit:.4f} deg "
-                     f"({number(m['camera_attitude_error_rms_deg'])} deg rms) and turns with the scan: "
-                     f"{number(m['jitter_peak_to_peak_deg'])} deg peak to peak at "
-                     f"{number(m['dominant_frequency_hz'])} Hz. "
-                     f"The journal rides the bearing wall ({m['contact_events_total']} contact onsets, most in the "
-                     f"first seconds), the friction dissipates {number(m.get('friction_work_j'))} J and the bus "
-                     f"carries {number(m['bearing_force_1x_n'])} N at 1x.")
+                     f"the camera error is the geometric limit atan(2c/L) = {limit:.4f} deg ({rms} deg rms) and "
+                     f"turns with the scan: {jitter} deg peak to peak at {frequency} Hz. The journal rides the bearing "
+                     f"wall ({onsets} contact onsets, most in the first seconds), the friction dissipates {work} J and "
+                     f"the bus carries {force} N at 1x.")
     magnetic = summaries.get(("scan", "magnetic"))
     if magnetic:
         m = magnetic["metrics"]
@@ -113,7 +130,8 @@ def _scan_findings(summaries, out: Path, params) -> list[str]:
                      f"the spin's gyroscopic coupling). The error stays under "
                      f"{number(m['camera_attitude_error_max_deg'])} deg.")
         if clearance:
-            ratio = clearance["metrics"]["camera_attitude_error_rms_deg"] / m["camera_attitude_error_rms_deg"]
+            ratio = (central(ensembles, "scan", "clearance", clearance["metrics"], "camera_attitude_error_rms_deg")
+                     / m["camera_attitude_error_rms_deg"])
             lines.append(f"- Scanning, the mechanical bearing's camera error is {ratio:.0f}x the magnetic one's "
                          "(rms): both are set by the unbalance moment, against the clearance or the magnetic "
                          "stiffness.")
@@ -170,24 +188,19 @@ def _notch_lines(summaries, out: Path, params) -> list[str]:
     return lines
 
 
-def _spinup_lines(summaries) -> list[str]:
+def _spinup_lines(summaries, ensembles) -> list[str]:
     lines = ["| connection | within 1 % of scan_rate from [s] | motor torque max [N m] | bus attitude error max [deg] "
              "| camera error max [deg] | contact onsets |", "|---|---|---|---|---|---|"]
-    for connection in CONNECTIONS:
-        summary = summaries.get(("scan_spinup", connection))
-        if summary:
-            m = summary["metrics"]
-            lines.append(f"| {connection} | {number(m.get('scan_within_1_percent_from_s'))} | "
-                         f"{number(m.get('scan_motor_torque_max_nm'))} | "
-                         f"{number(m.get('bus_attitude_error_max_deg'))} | "
-                         f"{number(m['camera_attitude_error_max_deg'])} | {m.get('contact_events_total', '-')} |")
-    return lines
+    return lines + _rows(summaries, ensembles, "scan_spinup", SPINUP_COLUMNS)
 
 
-def _drive_comparison(summaries, out: Path) -> list[str]:
-    """The paper's maneuvers with the prescribed attitude history and with the controller."""
+def _drive_comparison(summaries, ensembles, out: Path) -> list[str]:
+    """The paper's maneuvers with the prescribed attitude history and with the controller; a
+    chaotic metric as its ensemble's distribution, the contact onsets after the maneuver (not a
+    metric the ensembles keep) marked as one sample where the run's contacts are chaotic."""
     lines = ["| maneuver | connection | bus | camera error max [deg] | final [deg] | after the maneuver: jitter p-p "
-             "[deg] | contact onsets | bus attitude error max [deg] |", "|---|---|---|---|---|---|---|---|"]
+             "[deg] | contact onsets after the maneuver | bus attitude error max [deg] |",
+             "|---|---|---|---|---|---|---|---|"]
     findings = []
     for prescribed, controlled in MANEUVERS:
         end = CASES[prescribed].quiet_from
@@ -198,28 +211,56 @@ def _drive_comparison(summaries, out: Path) -> list[str]:
                 if summary is None:
                     continue
                 m = summary["metrics"]
+
+                def cell(metric, case=case, connection=connection, m=m):
+                    return shown(ensembles, case, connection, m, metric)
+
                 onsets = _contact_onsets(run_folder(out, case, connection), end(summary["parameters"]))
-                pair[drive] = (m, onsets)
-                lines.append(f"| {prescribed} | {connection} | {drive} | "
-                             f"{number(m['camera_attitude_error_max_deg'])} | "
-                             f"{number(m['camera_attitude_error_final_deg'])} | "
-                             f"{number(m['jitter_peak_to_peak_deg'])} | "
-                             f"{'-' if onsets is None else onsets} | {number(m.get('bus_attitude_error_max_deg'))} |")
+                chaotic = is_chaotic(metric_of(ensembles, case, connection, "contact_events_total"))
+                pair[drive] = (case, m, onsets, chaotic)
+                counted = "-" if onsets is None else f"{onsets}{ONE_SAMPLE if chaotic else ''}"
+                lines.append(f"| {prescribed} | {connection} | {drive} | {cell('camera_attitude_error_max_deg')} | "
+                             f"{cell('camera_attitude_error_final_deg')} | {cell('jitter_peak_to_peak_deg')} | "
+                             f"{counted} | {cell('bus_attitude_error_max_deg')} |")
             if connection != "ideal" and len(pair) == 2:
-                (p, p_onsets), (c, c_onsets) = pair["prescribed"], pair["controlled"]
-                rattle = ""
-                if p_onsets is not None:
-                    rattle = (f"; after it the journal touches {_times(p_onsets)} (prescribed) and "
-                              f"{_times(c_onsets)} (controlled)")
-                findings.append(
-                    f"- {prescribed}, {connection}: largest camera error "
-                    f"{number(p['camera_attitude_error_max_deg'])} deg "
-                    f"prescribed, {number(c['camera_attitude_error_max_deg'])} deg controlled "
-                    f"({c['camera_attitude_error_max_deg'] / p['camera_attitude_error_max_deg']:.2f}x); "
-                    f"post-maneuver jitter {number(p['jitter_peak_to_peak_deg'])} -> "
-                    f"{number(c['jitter_peak_to_peak_deg'])} "
-                    f"deg peak to peak{rattle}.")
+                findings.append(_drive_finding(prescribed, connection, pair, ensembles))
+    if any(ONE_SAMPLE in line for line in lines):
+        lines += ["", f"{ONE_SAMPLE.strip()}: one run's count, one sample of a chaotic quantity (the ensembles "
+                  "keep the contact onsets of the whole run: *Ensembles*)."]
     return lines + [""] + findings
+
+
+def _drive_finding(maneuver: str, connection: str, pair, ensembles) -> str:
+    """The prescribed against the controlled bus in numbers; the touches after the maneuver
+    only where they are not one sample of a chaotic count."""
+    def value(drive, metric, show=True):
+        case, m, _, _ = pair[drive]
+        return (shown if show else central)(ensembles, case, connection, m, metric)
+
+    error = "camera_attitude_error_max_deg"
+    rattle = ""
+    (_, _, p_onsets, p_chaotic), (_, _, c_onsets, c_chaotic) = pair["prescribed"], pair["controlled"]
+    if p_onsets is not None and not (p_chaotic or c_chaotic):
+        rattle = f"; after it the journal touches {_times(p_onsets)} (prescribed) and {_times(c_onsets)} (controlled)"
+    return (f"- {maneuver}, {connection}: largest camera error {value('prescribed', error)} deg prescribed, "
+            f"{value('controlled', error)} deg controlled "
+            f"({value('controlled', error, False) / value('prescribed', error, False):.2f}x); post-maneuver jitter "
+            f"{value('prescribed', 'jitter_peak_to_peak_deg')} deg peak to peak prescribed, "
+            f"{value('controlled', 'jitter_peak_to_peak_deg')} deg controlled{rattle}.")
+
+
+def _ended_line(case: str, connection: str, summary, ensembles) -> str:
+    """Where and why a run ended; where its end time is chaotic (an event of the chaotic
+    clearance dynamics, a whip onset), its ensemble's distribution, the run's own reason then
+    one sample."""
+    m, duration = summary["metrics"], number(CASES[case].duration(summary["parameters"]))
+    statistics = metric_of(ensembles, case, connection, "ended_at_s")
+    if not is_chaotic(statistics):
+        return f"- {case}/{connection} ended at t = {number(m['ended_at_s'])} s of {duration} s: {m['ended_because']}."
+    samples = ensembles[(case, connection)]["samples"]
+    return (f"- {case}/{connection}: {statistics['count']} of the {samples} samples of its ensemble ended early, at "
+            f"t = {distribution(statistics)} s of {duration} s; this run's end{ONE_SAMPLE}, at t = "
+            f"{number(m['ended_at_s'])} s: {m['ended_because']}.")
 
 
 def _study_rows(out: Path, name: str):
@@ -363,7 +404,7 @@ def camera_error_figure(summaries, out: Path, path: Path, case: str) -> Path | N
     return path
 
 
-def report_lines(summaries, out: Path, figures: Path, params) -> list[str]:
+def report_lines(summaries, ensembles, out: Path, figures: Path, params) -> list[str]:
     """The "Rotating scan" section (none without a scan run)."""
     if not any(case in SCAN_CASES for case, _ in summaries):
         return []
@@ -378,19 +419,17 @@ def report_lines(summaries, out: Path, figures: Path, params) -> list[str]:
              f"{params['friction_coefficient']:g}; the free-floating bus holds its attitude under the controller "
              f"({params['attitude_bandwidth_hz']:g} Hz, limit {params['attitude_torque_limit']:g} N m per axis). "
              "Model, choices and sources: docs/scan.md.", "",
-             "### Steady scan (`scan`)", "", *_scan_table(summaries, "scan"), "",
-             *_scan_findings(summaries, out, params), "",
+             "### Steady scan (`scan`)", "", *_scan_table(summaries, ensembles, "scan"), "",
+             *_scan_findings(summaries, ensembles, out, params), "",
              *_notch_lines(summaries, out, params),
-             "### Spin-up from rest (`scan_spinup`)", "", *_spinup_lines(summaries), "",
+             "### Spin-up from rest (`scan_spinup`)", "", *_spinup_lines(summaries, ensembles), "",
              "### The sinusoidal maneuver while scanning (`scan_maneuver`)", "",
-             *_scan_table(summaries, "scan_maneuver"),
+             *_scan_table(summaries, ensembles, "scan_maneuver"),
              "", "### The paper's maneuvers, prescribed and controlled", "",
              "The paper's cases prescribe the bus's attitude history exactly; `*_controlled` fly the same maneuvers "
              "with the attitude controller on a free-floating bus (camera not scanning, as in the paper).", "",
-             *_drive_comparison(summaries, out), ""]
-    ended = [f"- {case}/{connection} ended at t = {number(s['metrics']['ended_at_s'])} s of "
-             f"{number(CASES[case].duration(s['parameters']))} s: "
-             f"{s['metrics']['ended_because']}." for (case, connection), s in summaries.items()
+             *_drive_comparison(summaries, ensembles, out), ""]
+    ended = [_ended_line(case, connection, s, ensembles) for (case, connection), s in summaries.items()
              if s["metrics"].get("ended_because")]
     if ended:
         lines += ["### Runs that ended early", "",

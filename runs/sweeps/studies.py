@@ -9,7 +9,10 @@ the friction add. Each is a sweep (runs/sweeps/engine.py) in <out>/studies/<name
 
 The ensembles (runs/sweeps/ensemble.py, default perturbation) of every case and connection the
 paper's numbers are compared with: ENSEMBLE_SAMPLES samples where the result is chaotic (the
-mechanical bearing in contact), DETERMINISM_SAMPLES where a few show that it is not. Each in
+mechanical bearing in contact), DETERMINISM_SAMPLES where a few show that it is not; and
+SMALL_ENSEMBLE_SAMPLES of the other cases whose clearance runs the report prints (the free
+case, the controlled maneuvers, the scan cases), chaotic in a DETERMINISM_SAMPLES screen
+(docs/pointing.md), so that the report gives their range rather than one sample. Each in
 <out>/studies/ensemble_<case>_<connection>/.
 
 `python -m runs studies` (runs.api.run_studies) runs them all and the report reads their tables
@@ -123,6 +126,9 @@ def references(study: Study, sweep: Sweep) -> dict:
 
 ENSEMBLE_SAMPLES = 32        # the 5 % and 95 % quantiles rest on 1.6 samples beyond each
 DETERMINISM_SAMPLES = 4      # enough to show a spread of the perturbation's order, 1e-6
+SMALL_ENSEMBLE_SAMPLES = 8   # a range instead of one sample, at a quarter of ENSEMBLE_SAMPLES' cost
+# The clearance runs beyond the paper's cases that the report prints, each chaotic in the screen
+SCREENED_CHAOTIC = ("free", "sinusoidal_controlled", "polynomial_controlled", "scan_spinup", "scan", "scan_maneuver")
 
 
 @dataclass(frozen=True)
@@ -145,6 +151,7 @@ ENSEMBLES = (
     EnsembleStudy("polynomial", "magnetic", DETERMINISM_SAMPLES),
     EnsembleStudy("flywheel", "magnetic", DETERMINISM_SAMPLES),
     EnsembleStudy("flywheel_spin", "magnetic", DETERMINISM_SAMPLES),
+    *(EnsembleStudy(case, "clearance", SMALL_ENSEMBLE_SAMPLES) for case in SCREENED_CHAOTIC),
 )
 
 
