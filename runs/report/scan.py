@@ -105,7 +105,7 @@ def _scan_findings(summaries, ensembles, out: Path, params) -> list[str]:
     clearance = summaries.get(("scan", "clearance"))
     if clearance:
         m = clearance["metrics"]
-        rms, jitter, frequency, onsets, work, force = (
+        rms, jitter, frequency, onsets, work, carried = (
             shown(ensembles, "scan", "clearance", m, name) for name in (
                 "camera_attitude_error_rms_deg", "jitter_peak_to_peak_deg", "dominant_frequency_hz",
                 "contact_events_total", "friction_work_j", "bearing_force_1x_n"))
@@ -114,7 +114,7 @@ def _scan_findings(summaries, ensembles, out: Path, params) -> list[str]:
                      f"the camera error is the geometric limit atan(2c/L) = {limit:.4f} deg ({rms} deg rms) and "
                      f"turns with the scan: {jitter} deg peak to peak at {frequency} Hz. The journal rides the bearing "
                      f"wall ({onsets} contact onsets, most in the first seconds), the friction dissipates {work} J and "
-                     f"the bus carries {force} N at 1x.")
+                     f"the bus carries {carried} N at 1x.")
     magnetic = summaries.get(("scan", "magnetic"))
     if magnetic:
         m = magnetic["metrics"]
@@ -270,6 +270,10 @@ def _study_rows(out: Path, name: str):
     return [r for _, r in sorted(table.finished(folder / TABLE).items()) if r["status"] == "ok"]
 
 
+# the studies' clearance runs are single runs of chaotic dynamics (their spread: the scan ensemble's)
+_ONE_EACH = "; each row one sample of the chaotic clearance dynamics, its spread: `scan` in *Ensembles*"
+
+
 def _effects_lines(out: Path) -> list[str]:
     """What the unbalance and the friction add: the effects studies' rows."""
     lines = []
@@ -277,7 +281,7 @@ def _effects_lines(out: Path) -> list[str]:
         rows = _study_rows(out, f"scan_unbalance_{connection}")
         if not rows:
             continue
-        lines += [f"Unbalance, {connection} bearing (8 s of scan):", "",
+        lines += [f"Unbalance, {connection} bearing (8 s of scan{_ONE_EACH * (connection == 'clearance')}):", "",
                   "| U_s [kg m] | U_d [kg m²] | camera error rms [deg] | bus jitter rms [deg] | force 1x [N] | "
                   "moment 1x [N m] |", "|---|---|---|---|---|---|"]
         lines += [f"| {number(r['camera_static_unbalance'])} | {number(r['camera_dynamic_unbalance'])} | "
@@ -286,7 +290,7 @@ def _effects_lines(out: Path) -> list[str]:
         lines.append("")
     rows = _study_rows(out, "scan_friction_clearance")
     if rows:
-        lines += ["Friction, clearance bearing (8 s of scan):", "",
+        lines += [f"Friction, clearance bearing (8 s of scan{_ONE_EACH}):", "",
                   "| μ | camera error rms [deg] | camera jitter p-p [deg] | bus jitter rms [deg] | force 1x [N] | "
                   "contact onsets | friction work [J] |", "|---|---|---|---|---|---|---|"]
         lines += [f"| {number(r['friction_coefficient'])} | {number(r['camera_attitude_error_rms_deg'])} | "
@@ -341,7 +345,8 @@ def _scan_rate_lines(out: Path) -> list[str]:
 
         camera_slope = None if connection == "ideal" else _power(hz, errors)
         jitter_slope = _power(hz, jitter)
-        lines.append(f"- {connection}: at {', '.join(f'{h:g}' for h in hz)} Hz the camera error is "
+        lines.append(f"- {connection}{' (one sample each)' * (connection == 'clearance')}: at "
+                     f"{', '.join(f'{h:g}' for h in hz)} Hz the camera error is "
                      f"{', '.join(number(e) for e in errors)} deg rms"
                      + (f" (∝ Ω^{camera_slope:.2f})" if camera_slope is not None else "")
                      + f" and the bus jitter {', '.join(number(j) for j in jitter)} deg rms"

@@ -29,7 +29,7 @@ def _clearance_findings(rows, params) -> list[str]:
     error = np.array([r[METRIC] for r in ok])
     ratio = error / np.degrees(clearance_tilt_limit(c, params))
     governs = c[np.abs(ratio - 1.0) <= 0.1]
-    lines = ["| clearance c [mm] | error max [deg] | atan(2c/L) [deg] | error / limit | contact onsets |",
+    lines = ["| clearance c [mm] | error max [deg] | atan(2c/L) [deg] | error / limit | contact onsets (one sample) |",
              "|---|---|---|---|---|"]
     lines += [f"| {r['clearance_radial'] * 1e3:.4g} | {r[METRIC]:.4g} "
               f"| {np.degrees(clearance_tilt_limit(r['clearance_radial'], params)):.4g} "
@@ -44,9 +44,11 @@ def _clearance_findings(rows, params) -> list[str]:
               f"{_deg(error[0])} at {c[0] * 1e3:.3g} mm to {_deg(error[-1])} at {c[-1] * 1e3:.3g} mm.",
               f"- The excess over the limit, the Hertz deformation at the two planes, is "
               f"{(ratio.min() - 1) * 100:+.2f} % (at {c[ratio.argmin()] * 1e3:.3g} mm) to "
-              f"{(ratio.max() - 1) * 100:+.2f} % (at {c[ratio.argmax()] * 1e3:.3g} mm) of it. Contact onsets "
-              f"fall from {ok[0].get('contact_events_total')} to {ok[-1].get('contact_events_total')} as the "
-              "clearance grows: a tighter bearing rattles more often, through a smaller angle.",
+              f"{(ratio.max() - 1) * 100:+.2f} % (at {c[ratio.argmax()] * 1e3:.3g} mm) of it. The contact onsets "
+              "are one run's count at each clearance, one sample of a chaotic quantity "
+              f"({ok[0].get('contact_events_total')} at {c[0] * 1e3:.3g} mm, "
+              f"{ok[-1].get('contact_events_total')} at {c[-1] * 1e3:.3g} mm; their spread at one clearance: "
+              "*Ensembles*, sinusoidal).",
               f"- Under {POINTING_REQUIREMENT_ARCSEC:g} arcsec would need c < L tan(1 arcsec) / 2 = "
               f"{needed * 1e6:.2g} µm: no clearance bearing gets there; restitution and contact stiffness "
               "change the rattling, not this bound."]
