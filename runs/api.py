@@ -357,10 +357,10 @@ def stability(out: Path | str = "results", params: Mapping | None = None, overwr
     returns the JSON file. Refused like a run: bad input and impossible bearings."""
     resolved = parameters(params)
     check_runnable(["magnetic"], {**resolved, "mag_controller": "digital"}, allow_unstable=False, case=CASES["free"])
-    from runs.analysis import stability_review
+    from runs.core import stability_record
     from runs.report import stability as review
 
-    path = stability_review.write(Path(out), resolved, overwrite, review.plot_review)
+    path = stability_record.write(Path(out), resolved, overwrite, review.plot_review)
     if verbose:
         import json
 

@@ -13,9 +13,10 @@ from joints.magnetic_law import notch_settings
 from models.parameters import resolve
 from runs.analysis import stability
 from runs.analysis.harmonics import planar_harmonics
-from runs.api import run_case
 from runs.analysis.rigid_rotor import rigid_rotor_prediction
 from runs.analysis.stability_review import notch_review
+from runs.api import run_case
+from runs.core.linearize import spinning_state_matrix
 
 
 @pytest.mark.parametrize("multiple", [1.0, 2.0])
@@ -46,7 +47,7 @@ def test_loop_with_the_notch_is_stable_about_the_spinning_camera():
     axes is stable, and the notch's poles converge near the design rate ε/2 (T = 1/S of the
     single axis; the camera's tilt couples the axes, within 15 %)."""
     params = resolve({"panel_model": "rigid"})
-    review = notch_review(params, stability.controllers(params)["continuous"])
+    review = notch_review(params, stability.controllers(params)["continuous"], spinning_state_matrix)
     assert review["stable"] and review["actuation_mismatch"] < 1e-6
     assert len(review["notch_poles"]) == 4
     for pole in review["notch_poles"]:

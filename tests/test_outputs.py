@@ -59,13 +59,14 @@ def test_sensor_sampling_is_not_output_only():
 
 def computations() -> dict:
     """Per stored result, the functions that compute it."""
-    from runs.core import run_summary, simulate
-    from runs.report import stability as review
+    from runs.analysis import stability_review
+    from runs.core import run_summary, simulate, stability_record
     from runs.sweeps import engine, ensemble, studies
 
     return {"summary.json": [simulate.run, run_summary.summary_metrics, outputs.write_summary],
             "table.csv": [engine.evaluate, ensemble.draw, studies.sweep_of],
-            "ensemble.json": [ensemble.statistics], "stability.json": [review.analyse]}
+            "ensemble.json": [ensemble.statistics],
+            "stability.json": [stability_review.analyse, stability_record.review]}
 
 
 @pytest.mark.parametrize("record", list(computations()))
@@ -116,6 +117,7 @@ def test_the_studies_do_not_reuse_a_stability_review_made_by_other_code(tmp_path
     """run_studies reuses stability.json; once the code hash differs it does not, and refuses to
     replace it without overwrite (its analysis and plots are stubbed; no sweeps or ensembles; no
     report is built)."""
+    from runs.core import stability_record
     from runs.report import stability as review
     from runs.sweeps import studies
 
@@ -123,11 +125,10 @@ def test_the_studies_do_not_reuse_a_stability_review_made_by_other_code(tmp_path
 
     def analyse(params):
         analysed.append(1)
-        return {"controllers": {}}, None, None, None
+        return {"controllers": {}}, None
 
-    monkeypatch.setattr(review, "analyse", analyse)
-    for plot in ("plot_sensitivity", "plot_poles", "plot_zone_study", "plot_campbell"):
-        monkeypatch.setattr(review, plot, lambda *args: None)
+    monkeypatch.setattr(stability_record, "review", analyse)
+    monkeypatch.setattr(review, "plot_review", lambda *args: None)
     monkeypatch.setattr(studies, "STUDIES", ())
     monkeypatch.setattr(studies, "ENSEMBLES", ())
     monkeypatch.setattr(api, "build_report", lambda out, *args, **kwargs: Path(out) / "REPORT.md")

@@ -1,27 +1,21 @@
-"""The magnetic bearing's linear stability review (`python -m runs stability`), computed here and
-written to <out>/stability/stability.json: closed-loop poles, per loop the sensitivity peak,
-ISO 14839-3 zone and margins for the continuous and the digital controller, a small gain study
-for zone A (runs.analysis.stability on the plant of runs.core.linearize), the Campbell diagram
-of the camera's bearing modes over the scan rate (runs.analysis.campbell on
-runs.core.linearize.spinning_state_matrix) and the loop with the unbalance rejection. The
-report (runs/report/stability.py) draws its plots and formats the record."""
+"""The magnetic bearing's linear stability review (`python -m runs stability`), computed here from
+the linearisations it is given: closed-loop poles, per loop the sensitivity peak, ISO 14839-3
+zone and margins for the continuous and the digital controller, a small gain study for zone A
+(runs.analysis.stability on the plant), the Campbell diagram of the camera's bearing modes over
+the scan rate (runs.analysis.campbell on the state matrices about the spinning camera) and the
+loop with the unbalance rejection. `spinning` is a function (params, rate, closed=True) -> the
+linearisation about the camera spinning at `rate` (runs.core.linearize.spinning_state_matrix);
+runs/core/stability_record.py writes the record, runs/report/stability.py draws and formats it."""
 from __future__ import annotations
 
-import json
 import math
-import shutil
-from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
 from joints import amb
 from runs.analysis import campbell, stability
 from runs.analysis.stability import ZONE_LIMITS
-from runs.core import outputs
 
-FOLDER = "stability"
-RECORD = "stability.json"     # the review, with the run key a resumed main job reuses it by
 # the zone-A study: proportional and derivative gain factors applied to radial and axial alike
 STUDY_KP_FACTORS = (0.5, 1.0, 2.0)
 STUDY_KD_FACTORS = tuple(float(f) for f in np.round(np.logspace(0.0, math.log10(300.0), 13), 3))
@@ -87,12 +81,9 @@ def zone_study(plant, controllers, sampled) -> dict:
     return study
 
 
-def analyse(params) -> tuple[dict, dict]:
-    """The whole review as a JSON-ready dict, and the sensitivity curves of its plot (the plant
-    is linearised once)."""
-    from runs.core.linearize import plant as linear_plant
-
-    plant = linear_plant(params)
+def analyse(params, plant, spinning) -> tuple[dict, dict]:
+    """The whole review of the linearised `plant` (runs.core.linearize.plant) as a JSON-ready
+    dict, and the sensitivity curves of its plot."""
     controllers = stability.controllers(params)
     sampled = {"continuous": None, "digital": stability._sampled_plant(plant, controllers["digital"])}
     report = {"operating_point": "satellite and camera at rest, rotor centred (Exudyn's linearisation of the "
@@ -108,21 +99,20 @@ def analyse(params) -> tuple[dict, dict]:
             "loops": stability.loop_report(plant, controller, sampled[kind])}
     report["zone_a_study"] = {"kp_factors": STUDY_KP_FACTORS, "kd_factors": STUDY_KD_FACTORS,
                               **zone_study(plant, controllers, sampled)}
-    report["campbell"] = campbell_diagram(params)
-    report["unbalance_rejection"] = notch_review(params, controllers["continuous"])
+    report["campbell"] = campbell_diagram(params, spinning)
+    report["unbalance_rejection"] = notch_review(params, controllers["continuous"], spinning)
     return _jsonable(report), sensitivity_curves(plant, controllers, sampled)
 
 
-def notch_review(params, controller) -> dict:
+def notch_review(params, controller, spinning) -> dict:
     """The continuous loop about the camera spinning at scan_rate with the unbalance rejection
     (whatever mag_unbalance_rejection says): stable or not, the notch's own poles (the closed
     loop's nearest the scan frequency) against the design rate ε/2, and the bearing modes."""
     from joints.magnetic_law import notch_settings
-    from runs.core.linearize import spinning_state_matrix
 
     rate = params["scan_rate"]
-    closed = spinning_state_matrix(params, rate, closed=True)
-    opened = spinning_state_matrix(params, rate, closed=False)
+    closed = spinning(params, rate, closed=True)
+    opened = spinning(params, rate, closed=False)
     b, mismatch = stability.spinning_actuation(opened.state, closed.state, opened.sensing, controller)
     notch = notch_settings(params)
     system = stability.notched_system(opened.state, b, opened.sensing, controller, notch)
@@ -137,17 +127,15 @@ def notch_review(params, controller) -> dict:
             "actuation_mismatch": mismatch}
 
 
-def campbell_diagram(params) -> dict:
+def campbell_diagram(params, spinning) -> dict:
     """The bearing modes' frequency and damping at each scan rate of CAMPBELL_REV_S (the sign of
     scan_rate gives the direction), and their crossings with the 1x and 2x scan frequency."""
-    from runs.core.linearize import spinning_state_matrix
-
     direction = math.copysign(1.0, params["scan_rate"])
     rates = [direction * 2.0 * math.pi * f for f in CAMPBELL_REV_S]
     modes = {name: {"frequency_hz": [], "damping_ratio": []} for name in campbell.NAMES}
     residual = 0.0
     for rate in rates:
-        linear = spinning_state_matrix(params, rate)
+        linear = spinning(params, rate)
         residual = max(residual, linear.residual)
         for name, mode in campbell.bearing_modes(linear.state, linear.sensing, rate).items():
             modes[name]["frequency_hz"].append(mode["frequency_hz"])
@@ -159,17 +147,15 @@ def campbell_diagram(params) -> dict:
     return {"method": CAMPBELL_METHOD, "controller": "continuous (the paper's PD)",
             "scan_rate_rad_s": rates, "scan_rate_hz": list(CAMPBELL_REV_S), "modes": modes,
             "critical_speeds": sorted(critical, key=lambda c: c["scan_rate_hz"]),
-            "tilt_forward_critical_speed_hz": _forward_tilt_critical(params, rates, modes),
+            "tilt_forward_critical_speed_hz": _forward_tilt_critical(params, rates, modes, spinning),
             "operating_point_acceleration_max": residual}
 
 
-def _forward_tilt_critical(params, rates, modes) -> float | None:
+def _forward_tilt_critical(params, rates, modes, spinning) -> float | None:
     """The scan rate [rev/s] at which the forward tilt whirl meets 1x the scan frequency, the
     critical speed the unbalance excites: from the diagram, or searched beyond it up to
     CAMPBELL_SEARCH_REV_S (root of f(Ω) - Ω/2π on the linearisation); None if there is none."""
     import scipy.optimize
-
-    from runs.core.linearize import spinning_state_matrix
 
     found = campbell.crossings(np.abs(rates), modes["tilt_forward"]["frequency_hz"], 1)
     if found:
@@ -178,7 +164,7 @@ def _forward_tilt_critical(params, rates, modes) -> float | None:
 
     def gap(rev_s):
         rate = direction * 2.0 * math.pi * rev_s
-        linear = spinning_state_matrix(params, rate)
+        linear = spinning(params, rate)
         return campbell.bearing_modes(linear.state, linear.sensing, rate)["tilt_forward"]["frequency_hz"] - rev_s
 
     low, high = CAMPBELL_REV_S[-1], CAMPBELL_SEARCH_REV_S
@@ -202,18 +188,3 @@ def sensitivity_curves(plant, controllers, sampled) -> dict:
         curves[kind] = {"frequency_hz": grid, "loops": loops}
     return curves
 
-
-def write(out: Path, params, overwrite: bool = False, plot: Callable | None = None) -> Path:
-    """<out>/stability/ with stability.json and, with `plot` (plot(record, curves, folder)),
-    its plots in plots/ (staged: it appears only when complete, and replaces an existing one
-    only with `overwrite`). Returns the JSON file."""
-    folder = Path(out) / FOLDER
-    with outputs.staged_folder(folder, overwrite) as staging:
-        shutil.rmtree(staging / "sensors")
-        record, curves = analyse(params)
-        record["run_key"] = outputs.run_key(params)
-        (staging / RECORD).write_text(json.dumps(record, indent=2) + "\n")
-        if plot is not None:
-            (staging / "plots").mkdir()
-            plot(record, curves, staging / "plots")
-    return folder / RECORD

@@ -51,10 +51,10 @@ def finished_with(folder: Path, params, record: str = "summary.json") -> bool:
 ROOT = Path(__file__).resolve().parents[2]
 # The sources (folders or files) that compute a stored result, a run's summary.json, a sweep's
 # or an ensemble's table, stability.json: the model, its connections, the driver and the run
-# summary, the analysis, the sweeps and ensembles, and the stability review's computations (in
-# runs/report/stability.py while they live there). One hash covers them all, so that no stored
-# result is reused after any of its code changed.
-RESULT_SOURCES = ("models", "joints", "runs/core", "runs/analysis", "runs/sweeps", "runs/report/stability.py")
+# summary, the analysis, the sweeps and ensembles (the stability review's computations are in
+# runs/analysis, its record in runs/core). One hash covers them all, so that no stored result is
+# reused after any of its code changed.
+RESULT_SOURCES = ("models", "joints", "runs/core", "runs/analysis", "runs/sweeps")
 # The distributions whose versions define a run's numbers (and, for the panel, its mesh and modes).
 RESULT_DEPENDENCIES = ("exudyn", "numpy", "scipy", "ngsolve", "netgen-mesher")
 

@@ -1,5 +1,5 @@
 """The magnetic bearing's stability review in the report: its plots (drawn into
-<out>/stability/plots/ when runs.analysis.stability_review writes the record), the command's
+<out>/stability/plots/ when runs.core.stability_record writes the record), the command's
 summary lines and the report's section, all from stability.json."""
 from __future__ import annotations
 
@@ -16,7 +16,8 @@ import numpy as np  # noqa: E402
 
 from joints import amb  # noqa: E402
 from runs.analysis.stability import ZONE_LIMITS  # noqa: E402
-from runs.analysis.stability_review import CAMPBELL_ORDERS, CAMPBELL_SEARCH_REV_S, FOLDER, RECORD  # noqa: E402
+from runs.analysis.stability_review import CAMPBELL_ORDERS, CAMPBELL_SEARCH_REV_S  # noqa: E402
+from runs.core.stability_record import FOLDER, RECORD  # noqa: E402
 from runs.report.numbers import number  # noqa: E402
 from runs.report.plots import save  # noqa: E402
 
