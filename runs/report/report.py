@@ -13,6 +13,7 @@ from runs.analysis.metrics import contact_episodes
 from runs.report import plots, pointing_report, scan, stability, studies, touchdown
 from runs.core.cases import CASES
 from runs.core.outputs import load_sensor, move_into_place, run_folder
+from runs.report.numbers import number
 
 REPORT = "REPORT.md"
 FACTOR = 3.0   # a reproduced number within this factor of the paper's counts as matching
@@ -85,30 +86,29 @@ def findings(summaries, out: Path, ensembles=None) -> list[str]:
     ensembles = ensembles or {}
     polynomial = summaries.get(("polynomial", "clearance"))
     if polynomial:
-        episodes = contact_episodes(load_sensor(run_folder(out, "polynomial", "clearance"), "contact_force"),
-                                    COLLISION_WINDOW_S)
         counted = [pointing_report.metric_of(ensembles, "polynomial", "clearance", name)
                    for name in (f"contact_episodes_first_{COLLISION_WINDOW_S:g}s", "contact_events_total")]
-        over = (f" (over the ensemble: {pointing_report.distribution(counted[0])} episodes, "
-                f"{pointing_report.distribution(counted[1])} onsets)" if all(counted) else "")
-        lines.append(f"- polynomial, mechanical: {episodes} separate contact episodes in the first "
+        if all(pointing_report.is_chaotic(c) for c in counted):    # the ensemble's counts, not one sample
+            shown = [pointing_report.distribution(c) for c in counted]
+            visible = counted[0]["q05"] > 0
+        else:
+            episodes = contact_episodes(load_sensor(run_folder(out, "polynomial", "clearance"), "contact_force"),
+                                        COLLISION_WINDOW_S)
+            shown, visible = [episodes, polynomial["metrics"]["contact_events_total"]], episodes > 0
+        lines.append(f"- polynomial, mechanical: {shown[0]} separate contact episodes in the first "
                      f"{COLLISION_WINDOW_S:g} s at the 10 ms sampling of contact_force "
-                     f"({polynomial['metrics']['contact_events_total']} contact onsets over the run, counted every "
-                     f"step){over}; the paper sees {POLYNOMIAL_COLLISIONS_FIRST_20_S} collisions in its curve -- "
-                     f"collisions are {'visible' if episodes else 'not visible'}.")
+                     f"({shown[1]} contact onsets over the run, counted every step); the paper sees "
+                     f"{POLYNOMIAL_COLLISIONS_FIRST_20_S} collisions in its curve -- "
+                     f"collisions are {'visible' if visible else 'not visible'}.")
     for case in ("flywheel", "flywheel_spin"):
         mechanical, magnetic = summaries.get((case, "clearance")), summaries.get((case, "magnetic"))
         if mechanical and magnetic:
             m, c = magnetic["metrics"], mechanical["metrics"]
-            jitter, onsets = (pointing_report.metric_of(ensembles, case, "clearance", name)
+            jitter, onsets = (pointing_report.shown(ensembles, case, "clearance", c, name)
                               for name in ("jitter_peak_to_peak_deg", "contact_events_total"))
-            over = (f" (over the ensemble: {pointing_report.distribution(jitter)} deg and "
-                    f"{pointing_report.distribution(onsets)} onsets)" if pointing_report.is_chaotic(jitter) and onsets
-                    else "")
             lines.append(f"- {case}: magnetic error {m['camera_attitude_error_max_deg']:.2e} deg falling to "
-                         f"{m['camera_attitude_error_final_deg']:.2e} deg; mechanical jitter "
-                         f"{c['jitter_peak_to_peak_deg']:.2e} deg peak to peak with "
-                         f"{c['contact_events_total']} contact onsets{over}.")
+                         f"{m['camera_attitude_error_final_deg']:.2e} deg; mechanical jitter {jitter} deg peak to "
+                         f"peak with {onsets} contact onsets.")
     return lines
 
 
@@ -126,11 +126,11 @@ def _figures(summaries, out: Path, figures: Path, params) -> list[tuple[str, str
                      "Fig. 6: spacecraft attitude angles and angular velocities, free-floating case."))
     plots.maneuver_profiles(params, figures / "fig07_09_maneuver_profiles.png")
     made.append(("fig07_09_maneuver_profiles.png", "Figs. 7 and 9: the two maneuver profiles."))
-    for case, number in (("sinusoidal", "08"), ("polynomial", "10"), ("flywheel", "11"), ("flywheel_spin", "11")):
+    for case, figure in (("sinusoidal", "08"), ("polynomial", "10"), ("flywheel", "11"), ("flywheel_spin", "11")):
         if folders(case):
-            name = f"fig{number}_{case}_camera_attitude_error.png"
+            name = f"fig{figure}_{case}_camera_attitude_error.png"
             plots.camera_attitude_error(folders(case), figures / name, f"{case}: camera attitude error")
-            made.append((name, f"Fig. {int(number)}: camera attitude error relative to the bus, {case} case."))
+            made.append((name, f"Fig. {int(figure)}: camera attitude error relative to the bus, {case} case."))
     for case in ("flywheel", "flywheel_spin"):
         if folders(case):
             name = f"fig11_{case}_spectrum.png"
@@ -140,25 +140,14 @@ def _figures(summaries, out: Path, figures: Path, params) -> list[tuple[str, str
     return made
 
 
-def _stills(summaries, out: Path, figures: Path) -> list[tuple[str, str]]:
-    from runs.tools.replay import render_still
-
-    made = []
-    for case in CASES:
-        if (case, "clearance") in summaries and "docs/scan.md" not in CASES[case].paper_reference:
-            name = f"still_{case}_clearance.png"
-            render_still(run_folder(out, case, "clearance"), figures / name, size=(960, 540), scale=200.0)
-            made.append((name, f"{case}, mechanical bearing, final state, camera motion relative to the bus x200."))
-    return made
-
-
-def build(out: Path, params, command: str) -> Path:
-    """Write `out`/REPORT.md and `out`/figures/ from the finished runs under `out`."""
+def build(out: Path, params, command: str, stills=()) -> Path:
+    """Write `out`/REPORT.md and `out`/figures/ from the finished runs under `out`; `stills`:
+    (file name, caption) of renders already in `out`/figures/ (runs.tools.replay.report_stills)."""
     summaries = _load(out)
     ensembles = pointing_report.load_ensembles(out)
     figures = out / "figures"
     figures.mkdir(parents=True, exist_ok=True)
-    made = _figures(summaries, out, figures, params) + _stills(summaries, out, figures)
+    made = _figures(summaries, out, figures, params) + list(stills)
     rows = comparison_rows(summaries, ensembles)
     changed = [f"`{name} = {value!r}`" for name, value in params.items() if value != PARAMETERS[name].value]
     lines = [
@@ -180,8 +169,8 @@ def build(out: Path, params, command: str) -> Path:
     ]
     for case, connection, metric, paper, ours, ratio, result, statistics in rows:
         mark = "yes" if _within(ratio) else "**no**"
-        lines.append(f"| {case} | {connection} | {metric} [{result.unit}] | {pointing_report.number(paper)} | "
-                     f"{pointing_report.number(ours)} | {pointing_report.number(ratio)} | {mark} | "
+        lines.append(f"| {case} | {connection} | {metric} [{result.unit}] | {number(paper)} | "
+                     f"{number(ours)} | {number(ratio)} | {mark} | "
                      f"{pointing_report.ensemble_cell(statistics, paper)} |")
     misses = [(case, connection, metric) for case, connection, metric, _, _, ratio, _, _ in rows
               if case != "flywheel_spin" and not _within(ratio)]
@@ -196,12 +185,14 @@ def build(out: Path, params, command: str) -> Path:
     lines += pointing_report.ensemble_lines(ensembles, out, figures)
     lines += studies.report_lines(out, figures)
     lines += stability.report_lines(out, figures)
-    lines += scan.report_lines(summaries, out, figures, params)
+    lines += scan.report_lines(summaries, ensembles, out, figures, params)
     lines += touchdown.report_lines(summaries)
     lines += ["## Runs", "", "| case | connection | simulated [s] | wall [s] | steps | camera error max [deg] |",
               "|---|---|---|---|---|---|"]
     for (case, connection), summary in summaries.items():
-        error = pointing_report.number(summary["metrics"]["camera_attitude_error_max_deg"])
+        chaotic = pointing_report.is_chaotic(pointing_report.metric_of(ensembles, case, connection,
+                                                                       "camera_attitude_error_max_deg"))
+        error = number(summary["metrics"]["camera_attitude_error_max_deg"]) + pointing_report.ONE_SAMPLE * chaotic
         lines.append(f"| {case} | {connection} | {summary['simulated_time_s']:g} | {summary['wall_time_s']:.1f} | "
                      f"{summary['solver']['steps']} | {error} |")
     lines += ["", "## Figures", ""]
