@@ -23,7 +23,7 @@ from runs.analysis.pointing import pointing_problems
 from runs.core import outputs
 from runs.core.cases import CASES, case_problems, settled
 from runs.core.errors import SimulationError
-from runs.core.phases import phase
+from runs.core.phases import job_phase, phase
 from runs.sweeps.spec import DEFAULT_METRIC, Axis, Sweep, parse_axes
 
 if TYPE_CHECKING:
@@ -264,7 +264,8 @@ def reproduce_paper(out: Path | str = "results", workers: int | None = None, ove
     if pending:
         _run_paper(sorted(pending, key=lambda run: -_expected_cost(*run, resolved)), resolved, out, overwrite,
                    plots, workers, mpi)
-    return build_report(out, resolved, command, publish)
+    with job_phase(out, "paper", "report"):
+        return build_report(out, resolved, command, publish)
 
 
 def _run_paper(runs: list, params, out: Path, overwrite: bool, plots: bool, workers: int | None, mpi: bool) -> None:
@@ -279,9 +280,11 @@ def _run_paper(runs: list, params, out: Path, overwrite: bool, plots: bool, work
     job = {"runs": runs, "cases": cases, "parameters": dict(params), "out": str(out), "overwrite": overwrite,
            "plots": plots}
     try:
-        failures = [f for f in run_on_pool(_paper_run, {"run": list(range(len(runs)))}, job, workers, mpi) if f]
+        with job_phase(out, "paper", "runs"):
+            failures = [f for f in run_on_pool(_paper_run, {"run": list(range(len(runs)))}, job, workers, mpi) if f]
         if plots:
-            run_on_pool(_paper_comparison, {"case": list(range(len(cases)))}, job, workers, mpi)
+            with job_phase(out, "paper", "comparison plots"):
+                run_on_pool(_paper_comparison, {"case": list(range(len(cases)))}, job, workers, mpi)
     except KeyboardInterrupt:
         raise Interrupted(f"interrupted: the finished runs are kept in {out} (the next paper command reuses "
                           "them); unfinished ones were removed") from None
@@ -382,24 +385,29 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
 
     out, resolved = Path(out), parameters(params)
     check_pointing([CASES[name] for name in {studies.CASE, *(s.case for s in studies.ENSEMBLES)}], resolved)
-    for study in studies.STUDIES:
-        grid = studies.sweep_of(study, resolved)
-        print(f"[study {study.name}] {study.title}", flush=True)
-        rows = run_sweep(grid, studies.folder(out, study), workers, mpi, resume=not overwrite, overwrite=overwrite,
-                         command=command)
-        plot(grid, rows, studies.folder(out, study), studies.references(study, grid))
-    for study in studies.ENSEMBLES:
-        print(f"[study {study.name}] {study.samples} perturbed samples", flush=True)
-        folder = studies.folder(out, study)
-        _ensemble_to(studies.ensemble_of(study, resolved), folder, workers, mpi, not overwrite, overwrite, command)
+    with job_phase(out, "studies", "sweeps"):
+        for study in studies.STUDIES:
+            grid = studies.sweep_of(study, resolved)
+            print(f"[study {study.name}] {study.title}", flush=True)
+            rows = run_sweep(grid, studies.folder(out, study), workers, mpi, resume=not overwrite,
+                             overwrite=overwrite, command=command)
+            plot(grid, rows, studies.folder(out, study), studies.references(study, grid))
+    with job_phase(out, "studies", "ensembles"):
+        for study in studies.ENSEMBLES:
+            print(f"[study {study.name}] {study.samples} perturbed samples", flush=True)
+            folder = studies.folder(out, study)
+            _ensemble_to(studies.ensemble_of(study, resolved), folder, workers, mpi, not overwrite, overwrite,
+                         command)
     from runs.report import stability as review
 
-    if not overwrite and outputs.finished_with(out / review.FOLDER, resolved, review.RECORD):
-        print(f"[study stability] reusing {out / review.FOLDER}", flush=True)
-    else:
-        print("[study stability] the magnetic bearing's linear review", flush=True)
-        stability(out, resolved, overwrite=overwrite, verbose=False)
-    return build_report(out, resolved, command, publish)
+    with job_phase(out, "studies", "stability"):
+        if not overwrite and outputs.finished_with(out / review.FOLDER, resolved, review.RECORD):
+            print(f"[study stability] reusing {out / review.FOLDER}", flush=True)
+        else:
+            print("[study stability] the magnetic bearing's linear review", flush=True)
+            stability(out, resolved, overwrite=overwrite, verbose=False)
+    with job_phase(out, "studies", "report"):
+        return build_report(out, resolved, command, publish)
 
 
 def _ensemble_to(grid, folder: Path, workers: int, mpi: bool, resume: bool, overwrite: bool, command: str) -> dict:

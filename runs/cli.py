@@ -141,6 +141,9 @@ def _parser() -> argparse.ArgumentParser:
                                      "(wall time, steps/s, real-time factor, ratios)")
     p.add_argument("--connection", default="all", help=f"{' | '.join(CONNECTIONS)} | all (default: all)")
     p.add_argument("--repeat", type=int, default=3, help="runs per row, the fastest counts (default: 3)")
+    p.add_argument("--job", type=Path, default=Path("results"),
+                   help="folder of the main job whose phases to print (default: results)")
+    p.add_argument("--job-only", action="store_true", help="print the main job's phases only")
     _add_parameter_options(p)
     p = sub.add_parser("convergence", help="the clearance bearing's step-control convergence study (free case)")
     p.add_argument("--duration", type=float, default=1.0, help="simulated time [s] (default 1)")
@@ -257,7 +260,8 @@ def _dispatch(args, command: str) -> int:
 
         if args.repeat < 1:
             raise UsageError(f"--repeat {args.repeat}: give at least 1 run per row")
-        return bench.main(api.parameters(_overrides(args)), api.connections_named(args.connection), args.repeat)
+        return bench.main(api.parameters(_overrides(args)), api.connections_named(args.connection), args.repeat,
+                          args.job, args.job_only)
     elif args.command == "convergence":
         from runs.sweeps import convergence
 

@@ -94,3 +94,22 @@ def test_the_touchdown_section_pairs_each_case_with_its_variant():
     assert "| free | off | 0.6450 | 0.5 | 0.908 beyond the air gap | n/a | n/a | n/a |" in lines
     assert "| free | on | 0.2060 | 0.05 | 0.274 at the touchdown bearing | 19 | 4.42e+04 | 32 |" in lines
     assert "Reaching the touchdown bearing: free." in lines
+
+
+@pytest.mark.slow
+def test_the_job_records_its_phases_and_the_bench_prints_them(jobs):
+    """timings.json: each phase's wall and CPU time once (a resumed job replaces its record),
+    the CPU of the pool's workers included, so that two workers can use more CPU than wall."""
+    from runs.core.phases import JOB_TIMINGS, idle_fraction
+    from runs.tools.bench import job_table
+
+    for job, workers in zip(jobs, (1, 2), strict=True):
+        records = json.loads((job / JOB_TIMINGS).read_text())
+        assert [(r["command"], r["phase"]) for r in records] == [("paper", "runs"), ("paper", "report")]
+        runs = records[0]
+        assert 0 < runs["cpu_s"] <= 1.1 * runs["wall_s"] * workers and idle_fraction(runs) < 1
+    reproduce_paper(jobs[0], workers=1, params=SHORT, plots=False, command="test")   # reuses every run
+    records = json.loads((jobs[0] / JOB_TIMINGS).read_text())
+    assert [(r["command"], r["phase"]) for r in records] == [("paper", "runs"), ("paper", "report")]
+    table = job_table(jobs[1]).splitlines()
+    assert [line.split()[:2] for line in table[1:]] == [["paper", "runs"], ["paper", "report"], ["main", "job"]]

@@ -18,7 +18,12 @@ time (model building and metrics excluded), steps per second, real-time factor (
 wall), the ratio of wall time to the built-in connector's, the Python law's time over this
 row's, per run and per step (an impact case is chaotic, so its laws need different step
 counts), and the per-step cost of the connection's pre-step and post-Newton hooks, timed on the
-assembled model at its initial state."""
+assembled model at its initial state.
+
+Main job: the phases of the README's main job that `paper` and `studies` recorded in
+<job>/timings.json (runs.core.phases.job_phase): per phase its wall and CPU time (the pool's
+workers included) and the idle fraction of the machine's cores, 1 - CPU / (wall x cores); on
+a shared machine the others' processes count as idle here."""
 from __future__ import annotations
 
 import json
@@ -142,6 +147,26 @@ def floor(params_file: Path, out: Path) -> None:
         phases.write_if_asked(started)
 
 
+# --- main job --------------------------------------------------------------------------------
+
+def job_table(folder: Path) -> str:
+    """The main job's phases as `paper` and `studies` recorded them in `folder`, and their sum."""
+    from runs.core.phases import JOB_TIMINGS, idle_fraction
+
+    path = Path(folder) / JOB_TIMINGS
+    if not path.exists():
+        return f"no main job recorded in {folder} (python -m runs paper and studies write {path})"
+    records = json.loads(path.read_text())
+    total = {"command": "main job", "phase": "total", "wall_s": sum(r["wall_s"] for r in records),
+             "cpu_s": sum(r["cpu_s"] for r in records), "cores": records[0]["cores"] if records else 1,
+             "load_average": [records[0]["load_average"][0], records[-1]["load_average"][1]] if records else [0, 0]}
+    lines = [f"{'command':8s} {'phase':16s} {'wall [s]':>9s} {'CPU [s]':>9s} {'idle':>6s} {'load before-after':>18s}"]
+    for r in [*records, total]:
+        lines.append(f"{r['command']:8s} {r['phase']:16s} {r['wall_s']:9.1f} {r['cpu_s']:9.1f} "
+                     f"{idle_fraction(r):6.1%} {r['load_average'][0]:8.2f}-{r['load_average'][1]:<8.2f}")
+    return "\n".join(lines)
+
+
 # --- solver ----------------------------------------------------------------------------------
 
 def _case(connection, params):
@@ -212,9 +237,13 @@ def table(rows) -> str:
     return "\n".join(lines)
 
 
-def main(params, connections, repeat: int) -> int:
+def main(params, connections, repeat: int, job: Path = Path("results"), job_only: bool = False) -> int:
     from models import panel
 
+    print(f"main job [s] in {job} ({os.cpu_count()} cores; idle: 1 - CPU / (wall x cores)):")
+    print(job_table(job), flush=True)
+    if job_only:
+        return 0
     start = time.perf_counter()
     panel.reduced_panel(params)
     print(f"machine: {machine()}; panel model ready in {time.perf_counter() - start:.2f} s (cache)")
