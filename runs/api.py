@@ -21,7 +21,7 @@ from joints import CONNECTIONS
 from models.parameters import ParameterError, resolve
 from runs.analysis.pointing import pointing_problems
 from runs.core import outputs
-from runs.core.cases import CASES, case_problems, settled
+from runs.core.cases import CASES, case_problems, expected_cost, settled
 from runs.core.errors import SimulationError
 from runs.core.phases import job_phase, phase
 from runs.sweeps.spec import DEFAULT_METRIC, Axis, Sweep, parse_axes
@@ -221,15 +221,6 @@ def paper_connections() -> list[str]:
     return [name for name, connection in CONNECTIONS.items() if connection.in_paper]
 
 
-# Relative cost per simulated second, to start the longest paper runs first: the clearance
-# bearing's contact-resolving steps cost it 2 to 14 times the others' (docs/speed.md, main job).
-_COST_PER_SIMULATED_SECOND = {"clearance": 8.0}
-
-
-def _expected_cost(case: str, connection: str, params) -> float:
-    return CASES[case].duration(params) * _COST_PER_SIMULATED_SECOND.get(connection, 1.0)
-
-
 def reproduce_paper(out: Path | str = "results", workers: int | None = None, overwrite: bool = False,
                     params: Mapping | None = None, allow_unstable: bool = False, publish: Path | str | None = None,
                     command: str = "runs.api.reproduce_paper", plots: bool = True, mpi: bool = False) -> Path:
@@ -262,7 +253,7 @@ def reproduce_paper(out: Path | str = "results", workers: int | None = None, ove
             else:
                 pending.append((case.name, connection))
     if pending:
-        _run_paper(sorted(pending, key=lambda run: -_expected_cost(*run, resolved)), resolved, out, overwrite,
+        _run_paper(sorted(pending, key=lambda run: -expected_cost(*run, resolved)), resolved, out, overwrite,
                    plots, workers, mpi)
     with job_phase(out, "paper", "report"):
         return build_report(out, resolved, command, publish)
@@ -381,23 +372,28 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
     bearing's stability review into `out`/stability/. Then the report with everything `out` holds."""
     from runs.report.sweep_plots import plot
     from runs.sweeps import studies
-    from runs.sweeps.engine import run_sweep
+    from runs.sweeps.engine import Batch, longest_first
+    from runs.sweeps.ensemble import run_ensembles
 
     out, resolved = Path(out), parameters(params)
     check_pointing([CASES[name] for name in {studies.CASE, *(s.case for s in studies.ENSEMBLES)}], resolved)
-    with job_phase(out, "studies", "sweeps"):
-        for study in studies.STUDIES:
-            grid = studies.sweep_of(study, resolved)
-            print(f"[study {study.name}] {study.title}", flush=True)
-            rows = run_sweep(grid, studies.folder(out, study), workers, mpi, resume=not overwrite,
-                             overwrite=overwrite, command=command)
-            plot(grid, rows, studies.folder(out, study), studies.references(study, grid))
-    with job_phase(out, "studies", "ensembles"):
-        for study in studies.ENSEMBLES:
-            print(f"[study {study.name}] {study.samples} perturbed samples", flush=True)
-            folder = studies.folder(out, study)
-            _ensemble_to(studies.ensemble_of(study, resolved), folder, workers, mpi, not overwrite, overwrite,
-                         command)
+    grids = [studies.sweep_of(study, resolved) for study in studies.STUDIES]
+    for study in studies.STUDIES:
+        print(f"[study {study.name}] {study.title}", flush=True)
+    for study in studies.ENSEMBLES:
+        print(f"[study {study.name}] {study.samples} perturbed samples", flush=True)
+    with job_phase(out, "studies", "sweeps and ensembles"):
+        # every sweep point and ensemble sample on one pool, the longest first: no serial tail per study
+        results, rows = run_ensembles(
+            [(studies.ensemble_of(study, resolved), studies.folder(out, study)) for study in studies.ENSEMBLES],
+            workers, mpi, not overwrite, overwrite, command,
+            [Batch(grid, studies.folder(out, study), not overwrite, overwrite, command)
+             for study, grid in zip(studies.STUDIES, grids, strict=True)], longest_first)
+    with job_phase(out, "studies", "plots"):
+        for study, grid, table in zip(studies.STUDIES, grids, rows, strict=True):
+            plot(grid, table, studies.folder(out, study), studies.references(study, grid))
+        for study, result in zip(studies.ENSEMBLES, results, strict=True):
+            _histograms(result, studies.folder(out, study))
     from runs.report import stability as review
 
     with job_phase(out, "studies", "stability"):
@@ -411,13 +407,18 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
 
 
 def _ensemble_to(grid, folder: Path, workers: int, mpi: bool, resume: bool, overwrite: bool, command: str) -> dict:
-    from runs.report.ensemble_plots import histograms
     from runs.sweeps.ensemble import run_ensemble
 
     result = run_ensemble(grid, folder, workers, mpi, resume, overwrite, command)
+    _histograms(result, folder)
+    return result
+
+
+def _histograms(result: dict, folder: Path) -> None:
+    from runs.report.ensemble_plots import histograms
+
     for path in histograms(result, folder):
         print(f"[ensemble] plot -> {path}", flush=True)
-    return result
 
 
 def ensemble(case: str, connection: str, samples: int, perturb: Sequence = (), out: Path | str | None = None,

@@ -195,3 +195,22 @@ def test_report_prints_a_chaotic_result_as_its_ensembles_distribution():
     line = scan._ended_line("scan_maneuver", "clearance", {"metrics": run, "parameters": resolve()}, ensembles)
     assert line.startswith("- scan_maneuver/clearance: 7 of the 8 samples of its ensemble ended early, at t = 12.1 ")
     assert "this run's end (one sample), at t = 18.4 s: the journal whirls backward." in line
+
+
+@pytest.mark.slow
+def test_ensembles_and_sweeps_sharing_one_pool_longest_first_give_the_same_tables(chaotic, tmp_path):
+    """The studies' one pool (runs.api.run_studies): an ensemble's samples and a sweep's points
+    handed out together, the costliest first, are the same rows as each run alone."""
+    from runs.sweeps.engine import Batch, longest_first, run_sweep
+    from runs.sweeps.spec import Sweep, parse_axes
+
+    params = resolve({"free_duration": 2.0, "panel_model": "rigid"})
+    grid = Sweep("free", "magnetic", tuple(parse_axes(["free_duration=0.2,0.4,0.3"])), params)
+    run_sweep(grid, tmp_path / "alone")
+    samples = ensemble.Ensemble("free", "clearance", 4, ensemble.default_perturbations(params), params, seed=7)
+    results, rows = ensemble.run_ensembles([(samples, tmp_path / "ensemble")], workers=2,
+                                           others=[Batch(grid, tmp_path / "shared")], order=longest_first)
+    assert table(tmp_path / "ensemble") == table(chaotic) and table(tmp_path / "shared") == table(tmp_path / "alone")
+    assert [row["free_duration"] for row in rows[0]] == [0.2, 0.4, 0.3]      # grid order
+    assert results[0]["metrics"]["jitter_amplitude_deg"] == json.loads((chaotic / "ensemble.json").read_text())[
+        "metrics"]["jitter_amplitude_deg"]

@@ -168,3 +168,13 @@ def _with_touchdown(case: Case) -> Case:
 TOUCHDOWN_VARIANTS = {name: _with_touchdown(CASES[name]).name
                       for name in ("free", "sinusoidal", "polynomial", "flywheel", "flywheel_spin")}
 CASES.update({variant: _with_touchdown(CASES[name]) for name, variant in TOUCHDOWN_VARIANTS.items()})
+
+
+# Relative cost per simulated second, to start the longest runs of a pool first: the clearance
+# bearing's contact-resolving steps cost it 2 to 14 times the others' (docs/speed.md, main job).
+COST_PER_SIMULATED_SECOND = {"clearance": 8.0}
+
+
+def expected_cost(case: str, connection: str, params) -> float:
+    """A run's cost in magnetic-run seconds of simulated time, to order a pool's runs."""
+    return CASES[case].duration(params) * COST_PER_SIMULATED_SECOND.get(connection, 1.0)

@@ -26,6 +26,7 @@ import socket
 import time
 import warnings
 from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
@@ -33,7 +34,7 @@ from joints import CONNECTIONS
 from models.parameters import ParameterError, resolve
 from runs.analysis.pointing import pointing_problems
 from runs.core import outputs
-from runs.core.cases import CASES, case_problems, settled
+from runs.core.cases import CASES, case_problems, expected_cost, settled
 from runs.core.errors import SimulationError
 from runs.core.simulate import run
 from runs.sweeps import table
@@ -171,33 +172,86 @@ def _prepare(folder: Path, sweep: Sweep, resume: bool, overwrite: bool, command:
     os.replace(staging, spec)
 
 
-def run_sweep(sweep: Sweep, folder: Path, workers: int = 1, mpi: bool = False, resume: bool = False,
-              overwrite: bool = False, command: str = "", label: str = "sweep") -> list[dict]:
-    """Run the points of `sweep` that `folder`/table.csv lacks, through ParameterVariation on
-    `workers` processes (or the MPI ranks, with `mpi`); returns the table's rows in grid order.
-    `sweep` is a Sweep or anything with its size, identity(), variation() and point_values()
-    (runs.sweeps.ensemble.Ensemble); `label` starts the progress lines."""
+@dataclass(frozen=True)
+class Batch:
+    """One sweep's share of a pool: the grid (a Sweep or anything with its size, identity(),
+    variation() and point_values(), e.g. runs.sweeps.ensemble.Ensemble), its folder, what to do
+    with what the folder holds, and the label that starts its progress lines."""
+    sweep: object
+    folder: Path
+    resume: bool = False
+    overwrite: bool = False
+    command: str = ""
+    label: str = "sweep"
+
+
+def grid_points(variation: Mapping) -> list[dict]:
+    """The points ParameterVariation makes of `variation` (name -> values), each with its
+    values and computationIndex, in its order: made by ParameterVariation itself."""
+    from exudyn.processing import ParameterVariation
+
+    return ParameterVariation(parameterFunction=dict, parameters=dict(variation), addComputationIndex=True,
+                              useMultiProcessing=False, showProgress=False)[1]
+
+
+def longest_first(sweep, point: Mapping) -> float:
+    """A point's expected cost (runs.core.cases.expected_cost with the point's values)."""
+    values = {name: value for name, value in point.items() if name in sweep.params}
+    return expected_cost(sweep.case, sweep.connection, {**sweep.params, **values})
+
+
+def _run_task(point: dict):
+    """run_on_pool's function for a task of run_sweeps' shared pool: its batch's point."""
+    shared = point["functionData"]
+    batch, values = shared["tasks"][point["task"]]
+    return run_point({**values, "functionData": shared["jobs"][batch]})
+
+
+def run_sweeps(batches, workers: int = 1, mpi: bool = False, order=None) -> list[list[dict]]:
+    """Run the points that the batches' tables lack, all on one pool of `workers` processes
+    (or the MPI ranks, with `mpi`), so that no batch waits for another's last point; in grid
+    order, or with `order` (sweep, point -> cost, e.g. longest_first) the costliest first.
+    Returns each batch's table rows in grid order."""
     workers = mpi_workers() if mpi else workers
-    folder = Path(folder)
-    _prepare(folder, sweep, resume, overwrite, command)
-    path = folder / TABLE
-    done = frozenset(table.finished(path))
-    print(f"[{label}] {folder}: running {sweep.size - len(done)} of {sweep.size} points on {workers} "
-          f"{'MPI ' if mpi else ''}worker{'s' * (workers != 1)}", flush=True)
+    jobs, tasks = [], []
+    for number, batch in enumerate(batches):
+        folder = Path(batch.folder)
+        _prepare(folder, batch.sweep, batch.resume, batch.overwrite, batch.command)
+        path = folder / TABLE
+        done = frozenset(table.finished(path))
+        print(f"[{batch.label}] {folder}: running {batch.sweep.size - len(done)} of {batch.sweep.size} points on "
+              f"{workers} {'MPI ' if mpi else ''}worker{'s' * (workers != 1)}", flush=True)
+        jobs.append({"case": batch.sweep.case, "connection": batch.sweep.connection,
+                     "parameters": dict(batch.sweep.params), "values": batch.sweep.point_values(),
+                     "label": batch.label, "table": str(path), "done": done, "size": batch.sweep.size})
+        tasks += [(number, point) for point in grid_points(batch.sweep.variation())
+                  if point["computationIndex"] not in done]
+    if order is not None:
+        tasks.sort(key=lambda task: -order(batches[task[0]].sweep, task[1]))
     start = time.perf_counter()
     try:
-        if len(done) < sweep.size:
-            run_on_pool(run_point, sweep.variation(),
-                        {"case": sweep.case, "connection": sweep.connection, "parameters": dict(sweep.params),
-                         "values": sweep.point_values(), "label": label, "table": str(path), "done": done,
-                         "size": sweep.size}, workers, mpi)
+        if tasks:
+            run_on_pool(_run_task, {"task": list(range(len(tasks)))},
+                        {"parameters": jobs[0]["parameters"], "tasks": tasks, "jobs": jobs}, workers, mpi)
     except KeyboardInterrupt:
-        raise KeyboardInterrupt(f"interrupted: {len(table.finished(path))} of {sweep.size} points are in "
-                                f"{path}; rerun with --resume to run the rest") from None
-    rows = table.finished(path)
-    counts = ", ".join(f"{n} {status}" for status, n in Counter(r["status"] for r in rows.values()).items())
-    missing = sweep.size - len(rows)
-    print(f"[{label}] {len(rows)} of {sweep.size} points in {path} ({counts}); this command "
-          f"{time.perf_counter() - start:.1f} s wall"
-          + (f"; {missing} missing (a worker stopped): --resume runs them" if missing else ""), flush=True)
-    return [rows[i] for i in sorted(rows)]
+        held = "; ".join(f"{len(table.finished(Path(b.folder) / TABLE))} of {b.sweep.size} points are in "
+                         f"{Path(b.folder) / TABLE}" for b in batches)
+        raise KeyboardInterrupt(f"interrupted: {held}; rerun with --resume to run the rest") from None
+    results = []
+    for batch in batches:
+        path = Path(batch.folder) / TABLE
+        rows = table.finished(path)
+        counts = ", ".join(f"{n} {status}" for status, n in Counter(r["status"] for r in rows.values()).items())
+        missing = batch.sweep.size - len(rows)
+        print(f"[{batch.label}] {len(rows)} of {batch.sweep.size} points in {path} ({counts}); this command "
+              f"{time.perf_counter() - start:.1f} s wall"
+              + (f"; {missing} missing (a worker stopped): --resume runs them" if missing else ""), flush=True)
+        results.append([rows[i] for i in sorted(rows)])
+    return results
+
+
+def run_sweep(sweep: Sweep, folder: Path, workers: int = 1, mpi: bool = False, resume: bool = False,
+              overwrite: bool = False, command: str = "", label: str = "sweep") -> list[dict]:
+    """Run the points of `sweep` that `folder`/table.csv lacks, in grid order (run_sweeps with
+    one Batch); returns the table's rows in grid order."""
+    return run_sweeps([Batch(sweep, Path(folder), resume, overwrite, command, label)], workers, mpi)[0]

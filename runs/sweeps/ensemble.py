@@ -39,7 +39,7 @@ import numpy as np
 from models.parameters import PARAMETERS, ParameterError, check_names, resolve
 from runs.core import outputs
 from runs.sweeps import table
-from runs.sweeps.engine import TABLE, mpi_workers, run_sweep
+from runs.sweeps.engine import TABLE, Batch, mpi_workers, run_sweeps
 from runs.sweeps.spec import SweepError
 
 ENSEMBLE_FILE = "ensemble.json"
@@ -324,26 +324,41 @@ def run_ensemble(ensemble: Ensemble, folder: Path, workers: int = 1, mpi: bool =
     `folder`/ensemble.json (complete or not at all) and return its content. Its `commands`
     list what each command that ran samples cost (wall time, workers, the 1-minute load average
     before and after), kept across resumed commands; `wall_time_s` is their sum."""
-    problems = support_problems(ensemble.perturbations, ensemble.params)
+    return run_ensembles([(ensemble, folder)], workers, mpi, resume, overwrite, command)[0][0]
+
+
+def run_ensembles(ensembles, workers: int = 1, mpi: bool = False, resume: bool = False, overwrite: bool = False,
+                  command: str = "", others=(), order=None) -> tuple[list[dict], list[list[dict]]]:
+    """run_ensemble for each (Ensemble, folder) of `ensembles`, their samples and the points of
+    `others` (engine.Batch: sweeps) on one pool (engine.run_sweeps, `order` as there). An
+    ensemble's command wall time is then the shared pool's. Returns each ensemble's
+    ensemble.json content and each other batch's rows."""
+    problems = [p for ensemble, _ in ensembles for p in support_problems(ensemble.perturbations, ensemble.params)]
     if problems:
         raise ParameterError("\n".join(problems))
-    folder = Path(folder)
-    earlier = (load(folder) or {}).get("commands", []) if resume else []
-    before = len(table.finished(folder / TABLE)) if resume else 0
+    folders = [Path(folder) for _, folder in ensembles]
+    earlier = [(load(folder) or {}).get("commands", []) if resume else [] for folder in folders]
+    before = [len(table.finished(folder / TABLE)) if resume else 0 for folder in folders]
     start, load_before = time.perf_counter(), os.getloadavg()[0]
-    rows = run_sweep(ensemble, folder, workers, mpi, resume, overwrite, command, label="ensemble")
-    ran = len(rows) - before
-    this = {"command": command, "samples_run": ran, "wall_time_s": round(time.perf_counter() - start, 3),
-            "workers": f"{mpi_workers()} MPI" if mpi else str(workers), "cpu_count": os.cpu_count(),
-            "load_average": [round(load_before, 2), round(os.getloadavg()[0], 2)]}
-    commands = earlier + [this] if ran else earlier
-    result = statistics(ensemble, rows)
-    result.update(commands=commands, wall_time_s=round(sum(c["wall_time_s"] for c in commands), 3),
-                  versions=outputs.versions())
-    staging = folder / f".{ENSEMBLE_FILE}.incomplete"
-    staging.write_text(json.dumps(result, indent=1) + "\n")
-    os.replace(staging, folder / ENSEMBLE_FILE)
-    return result
+    batches = [Batch(ensemble, folder, resume, overwrite, command, "ensemble")
+               for (ensemble, _), folder in zip(ensembles, folders, strict=True)]
+    rows = run_sweeps([*batches, *others], workers, mpi, order)
+    wall, load_after = round(time.perf_counter() - start, 3), round(os.getloadavg()[0], 2)
+    results = []
+    for number, ((ensemble, _), folder) in enumerate(zip(ensembles, folders, strict=True)):
+        ran = len(rows[number]) - before[number]
+        this = {"command": command, "samples_run": ran, "wall_time_s": wall,
+                "workers": f"{mpi_workers()} MPI" if mpi else str(workers), "cpu_count": os.cpu_count(),
+                "load_average": [round(load_before, 2), load_after]}
+        commands = earlier[number] + [this] if ran else earlier[number]
+        result = statistics(ensemble, rows[number])
+        result.update(commands=commands, wall_time_s=round(sum(c["wall_time_s"] for c in commands), 3),
+                      versions=outputs.versions())
+        staging = folder / f".{ENSEMBLE_FILE}.incomplete"
+        staging.write_text(json.dumps(result, indent=1) + "\n")
+        os.replace(staging, folder / ENSEMBLE_FILE)
+        results.append(result)
+    return results, rows[len(ensembles):]
 
 
 def load(folder: Path) -> dict | None:
