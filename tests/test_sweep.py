@@ -190,3 +190,24 @@ def test_scan_studies_span_what_they_study():
                                                    (0.0, params["camera_dynamic_unbalance"])]
     assert grids["scan_friction_clearance"].axes[0].values == (0.0, params["friction_coefficient"])
     assert all(g.params["scan_duration"] < params["scan_duration"] for g in grids.values())
+
+
+@pytest.mark.slow
+def test_a_point_shared_by_two_sweeps_runs_once_with_the_same_row(tmp_path):
+    """run_sweeps runs a point whose case, connection and parameters another batch's point has
+    once; the copy is the row the point gives when run (but its wall time and worker)."""
+    from runs.sweeps.engine import Batch, run_sweep, run_sweeps
+    from runs.sweeps.spec import Sweep
+
+    params = resolve({**SHORT, "panel_model": "rigid"})
+    first, second = (Sweep("free", "magnetic", tuple(parse_axes([axis])), params)
+                     for axis in ("free_duration=0.2,0.3", "free_duration=0.3,0.4"))
+    run_sweep(second, tmp_path / "alone")
+    run_sweeps([Batch(first, tmp_path / "first"), Batch(second, tmp_path / "second")], workers=2)
+    shared, alone = read(tmp_path / "second" / "table.csv"), read(tmp_path / "alone" / "table.csv")
+    assert shared["0"]["worker"] == f"same run as {tmp_path / 'first' / 'table.csv'} point 2"
+    assert float(shared["0"]["wall_time_s"]) == 0.0 and float(read(tmp_path / "first" / "table.csv")["1"][
+        "wall_time_s"]) > 0
+    for index in ("0", "1"):
+        assert ({k: v for k, v in shared[index].items() if k not in NOT_COMPARED}
+                == {k: v for k, v in alone[index].items() if k not in NOT_COMPARED}), index

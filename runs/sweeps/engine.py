@@ -207,13 +207,34 @@ def _run_task(point: dict):
     return run_point({**values, "functionData": shared["jobs"][batch]})
 
 
+def _run_identity(sweep, overrides: Mapping) -> str:
+    return json.dumps([sweep.case, sweep.connection, {**sweep.params, **overrides}], sort_keys=True)
+
+
+def _copy_row(job: dict, point: dict, source_job: dict, source: dict) -> None:
+    """Give `point` of `job` the row of the identical run `source` of `source_job` (its own
+    index and columns, no wall time), if that run finished."""
+    row = table.finished(Path(source_job["table"])).get(source["computationIndex"])
+    if row is None:
+        return
+    own = {"index", *source_job["values"](source)[0]}
+    where = f"{source_job['table']} point {source['computationIndex'] + 1}"
+    table.append(Path(job["table"]), {"index": point["computationIndex"], **job["values"](point)[0],
+                                      **{k: v for k, v in row.items() if k not in own},
+                                      "wall_time_s": 0.0, "worker": f"same run as {where}"})
+    print(f"[{job['label']}] point {point['computationIndex'] + 1}/{job['size']}: the same run as {where}",
+          flush=True)
+
+
 def run_sweeps(batches, workers: int = 1, mpi: bool = False, order=None) -> list[list[dict]]:
     """Run the points that the batches' tables lack, all on one pool of `workers` processes
     (or the MPI ranks, with `mpi`), so that no batch waits for another's last point; in grid
-    order, or with `order` (sweep, point -> cost, e.g. longest_first) the costliest first.
-    Returns each batch's table rows in grid order."""
+    order, or with `order` (sweep, point -> cost, e.g. longest_first) the costliest first. A
+    point with the same case, connection and parameters as another (e.g. the default point of
+    two scan studies) is run once; the other's row is a copy of its row. Returns each batch's
+    table rows in grid order."""
     workers = mpi_workers() if mpi else workers
-    jobs, tasks = [], []
+    jobs, tasks, copies, first = [], [], [], {}
     for number, batch in enumerate(batches):
         folder = Path(batch.folder)
         _prepare(folder, batch.sweep, batch.resume, batch.overwrite, batch.command)
@@ -224,8 +245,13 @@ def run_sweeps(batches, workers: int = 1, mpi: bool = False, order=None) -> list
         jobs.append({"case": batch.sweep.case, "connection": batch.sweep.connection,
                      "parameters": dict(batch.sweep.params), "values": batch.sweep.point_values(),
                      "label": batch.label, "table": str(path), "done": done, "size": batch.sweep.size})
-        tasks += [(number, point) for point in grid_points(batch.sweep.variation())
-                  if point["computationIndex"] not in done]
+        for point in grid_points(batch.sweep.variation()):
+            # a point with the same case, connection and parameters as an earlier one is that run
+            source = first.setdefault(_run_identity(batch.sweep, jobs[-1]["values"](point)[1]), (number, point))
+            if point["computationIndex"] in done:
+                continue
+            (tasks if source == (number, point) else copies).append((number, point, source))
+    tasks = [(number, point) for number, point, _ in tasks]
     if order is not None:
         tasks.sort(key=lambda task: -order(batches[task[0]].sweep, task[1]))
     start = time.perf_counter()
@@ -237,6 +263,8 @@ def run_sweeps(batches, workers: int = 1, mpi: bool = False, order=None) -> list
         held = "; ".join(f"{len(table.finished(Path(b.folder) / TABLE))} of {b.sweep.size} points are in "
                          f"{Path(b.folder) / TABLE}" for b in batches)
         raise KeyboardInterrupt(f"interrupted: {held}; rerun with --resume to run the rest") from None
+    for number, point, (origin, source) in copies:
+        _copy_row(jobs[number], point, jobs[origin], source)
     results = []
     for batch in batches:
         path = Path(batch.folder) / TABLE
