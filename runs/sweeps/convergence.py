@@ -1,10 +1,11 @@
 """Convergence study of the clearance bearing's step control (`python -m runs convergence
 [--duration 1.0] [--out results/convergence]`).
 
-Runs the free case with the clearance bearing for a ladder of `contact_steps_per_impact` and
-`contact_steps_per_period` values and tabulates the summary quantities that converge although
-the impact trajectories are chaotic: first-impact penetration and force, largest force,
-contact events, camera attitude error envelope, and the cost (docs/validation.md)."""
+Runs the free case with the clearance bearing for a ladder of `contact_steps_per_impact`,
+`contact_steps_per_period` and `contact_step_fraction` values and tabulates the summary
+quantities that converge although the impact trajectories are chaotic: first-impact penetration
+and force, largest force, contact events, camera attitude error envelope, and the cost
+(docs/validation.md)."""
 from __future__ import annotations
 
 import json
@@ -15,8 +16,10 @@ from models.parameters import resolve
 from runs.core.cases import CASES
 from runs.core.simulate import run as simulate
 
-LADDER = [("contact_steps_per_impact", n, "contact_steps_per_period", 10) for n in (10, 20, 40, 80)] + \
-         [("contact_steps_per_impact", 40, "contact_steps_per_period", n) for n in (5, 20)]
+# (steps per impact, steps per period, contact_step_fraction): the step control's two
+# resolutions at Exudyn's adaptive step, then the defaults with the step set from the contacts
+LADDER = [(n, 10, 0.0) for n in (10, 20, 40, 80)] + [(40, n, 0.0) for n in (5, 20)] + \
+         [(20, 10, f) for f in (0.5, 0.9)] + [(40, 10, 0.9)]
 COLUMNS = ("first_impact_penetration_m", "first_impact_force_n", "contact_force_max_n",
            "contact_events_total", "camera_attitude_error_max_deg", "camera_attitude_error_final_deg")
 
@@ -24,14 +27,16 @@ COLUMNS = ("first_impact_penetration_m", "first_impact_force_n", "contact_force_
 def run(duration: float = 1.0, out: Path = Path("results/convergence")) -> Path:
     """Run the ladder, print a row per rung and write <out>/clearance_<duration>s.json."""
     rows = []
-    print(" | ".join(["steps/impact", "steps/period", "steps", "wall [s]", *COLUMNS]))
-    for impact_name, impact, period_name, period in LADDER:
-        params = resolve({"free_duration": duration, impact_name: impact, period_name: period})
+    print(" | ".join(["steps/impact", "steps/period", "step fraction", "steps", "wall [s]", *COLUMNS]))
+    for impact, period, fraction in LADDER:
+        params = resolve({"free_duration": duration, "contact_steps_per_impact": impact,
+                          "contact_steps_per_period": period, "contact_step_fraction": fraction})
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             result = simulate(CASES["free"], "clearance", params)
-        row = {"steps_per_impact": impact, "steps_per_period": period, "steps": result.solver["steps"],
-               "wall_time_s": round(result.wall_time_s, 2), **{c: result.metrics[c] for c in COLUMNS}}
+        row = {"steps_per_impact": impact, "steps_per_period": period, "contact_step_fraction": fraction,
+               "steps": result.solver["steps"], "wall_time_s": round(result.wall_time_s, 2),
+               **{c: result.metrics[c] for c in COLUMNS}}
         rows.append(row)
         print(" | ".join(f"{v:.4g}" if isinstance(v, float) else str(v) for v in row.values()), flush=True)
     out = Path(out)
