@@ -135,6 +135,7 @@ def test_digital_converges_to_continuous():
         assert 3.0 < coarse / fine < 5.0
 
 
+@pytest.mark.slow
 def test_digital_samples_stay_on_their_instants_through_contact():
     """The free case's violent start on the touchdown bearing: contact shortens the steps, yet
     every sample is taken at its instant k T (within 1e-3 T) and none is skipped or repeated."""
@@ -146,6 +147,7 @@ def test_digital_samples_stay_on_their_instants_through_contact():
     assert metrics["sample_timing_error_max_s"] <= 1e-3 / params["mag_sample_rate"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("factor, grows", [(0.9, False), (1.1, True)])
 def test_digital_loop_goes_unstable_at_the_closed_form_gain(factor, grows):
     """Axial gains times `factor` x the discrete closed form's critical gain (10 kHz, one sample
@@ -242,6 +244,7 @@ def test_failure_drops_the_scanning_rotor_onto_the_touchdown_bearing():
     assert m["rotor_spin_rad_s"] == pytest.approx(params["scan_rate"], rel=1e-3)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("friction", [0.0, 0.1, 0.42])
 def test_the_dropped_rotor_whirls_as_its_friction_says(friction):
     """The scanning rotor on its touchdown bearing. Without friction the unbalance drives it round
@@ -268,6 +271,7 @@ def test_the_dropped_rotor_whirls_as_its_friction_says(friction):
         assert "dry whip" in m["ended_because"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("arguments, message", [
     (["amb_failure", "--connection", "clearance"], "runs with magnetic only"),
     (["free", "--connection", "magnetic", "--set", "mag_touchdown_gap=0.5e-3"], "must be < mag_air_gap"),

@@ -18,6 +18,7 @@ def readme_example() -> str:
     return re.search(r"```python\n(.*?)```", text, re.S).group(1)
 
 
+@pytest.mark.slow
 def test_readme_example_runs_and_prints_the_metric():
     code = readme_example()
     assert len(code.strip().splitlines()) < 10

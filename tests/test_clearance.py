@@ -136,6 +136,7 @@ def free_clearance():
     return params, run(CASES["free"], "clearance", params)
 
 
+@pytest.mark.slow
 def test_tilt_within_geometric_limit(free_clearance):
     """Contact at two planes L apart: tilt ≤ atan((2c + 2δ_max) / L)."""
     params, result = free_clearance
@@ -146,6 +147,7 @@ def test_tilt_within_geometric_limit(free_clearance):
         2 * params["clearance_radial"] / params["bearing_span"])   # and it is nearly reached
 
 
+@pytest.mark.slow
 def test_free_case_conserves_momentum(free_clearance):
     _, result = free_clearance
     assert result.metrics["contact_events_total"] > 10
@@ -153,6 +155,7 @@ def test_free_case_conserves_momentum(free_clearance):
     assert result.metrics["linear_momentum_drift"] <= 1e-5
 
 
+@pytest.mark.slow
 def test_kinetic_energy_never_rises_across_an_impact(free_clearance):
     """Sampled only when no contact is active: then there is no contact energy, and between
     two such samples the energy can only have been dissipated by impacts. The integrator's

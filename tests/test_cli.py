@@ -78,6 +78,7 @@ def test_existing_run_is_kept(finished):
     assert (finished / "free" / "ideal" / "summary.json").read_bytes() == before
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args, message", [
     (["free", "--connection", "magnetc"], "unknown connection 'magnetc'"),
     (["free", "--set", "bus_mas=3"], "did you mean 'bus_mass'"),
@@ -89,12 +90,14 @@ def test_bad_input_is_one_line(tmp_path, args, message):
     assert not any(tmp_path.iterdir())
 
 
+@pytest.mark.slow
 def test_list_names_cases_connections_parameters():
     result = runs("list")
     assert result.returncode == 0
     assert "free" in result.stdout and "magnetic" in result.stdout and "mag_kp_radial" in result.stdout
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", ["list", "params"])
 def test_listing_loads_neither_the_solver_nor_matplotlib(command):
     """`list` and `params` only print: the cases, connections, parameters and their checks are
@@ -107,6 +110,7 @@ def test_listing_loads_neither_the_solver_nor_matplotlib(command):
     assert result.stdout.strip() == "[]"
 
 
+@pytest.mark.slow
 def test_no_plots_writes_the_run_without_figures(tmp_path):
     result = runs("free", "--connection", "ideal", "--out", str(tmp_path), "--no-plots", *SHORT_ARGS)
     assert result.returncode == 0, result.stderr

@@ -136,6 +136,7 @@ def test_deterministic_magnetic_run_stays_within_the_perturbation(tmp_path):
     assert len(angles) >= 20 and max(ensemble.scaled_spread(result, name) for name in angles) < 1e-5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args, message", [
     (["ensemble", *CHAOTIC, "--samples", "1"], "at least 2 samples"),
     (["ensemble", *CHAOTIC, "--samples", "4", "--perturb", "restitution=gauss(0.9,0.01)"],

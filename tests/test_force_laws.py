@@ -223,6 +223,7 @@ def test_symbolic_reaction_moment_is_kept_with_the_system():
                                                 resolve({"panel_model": "rigid", "force_law": "python"})).mbs.sys
 
 
+@pytest.mark.slow
 def test_clearance_impacts_agree_across_laws():
     """The free case's first 0.2 s: impacts make it chaotic (the camera's attitude differs by
     1e-3 after 0.1 s), so the impacts' summary is compared, not trajectories. Both paths keep
@@ -266,6 +267,7 @@ def test_symbolic_functions_are_kept_with_the_model():
     assert len(model.connection.keep) == len(CONTACTS) + 3   # impact velocities, spring functions
 
 
+@pytest.mark.slow
 def test_clearance_refuses_builtin():
     params = resolve({"force_law": "builtin", "panel_model": "rigid"})
     assert len(parameter_problems(params)) == 1 and "not linear" in parameter_problems(params)[0]
@@ -322,6 +324,7 @@ def test_bench_table_ratios():
     assert lines[1].split()[7:10] == ["2.00", "2.00", "2.00"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case, kept", [("sinusoidal", 2), ("flywheel", 1)])
 def test_drives_agree_across_laws(case, kept):
     """The maneuver joint's offsets and the flywheel torque as symbolic or Python user

@@ -61,6 +61,7 @@ def rigid_body_angular_velocity(inertia, omega0, times):
     return np.einsum("tij,tj->ti", rotations, omega_body)
 
 
+@pytest.mark.slow
 def test_ideal_joint_turns_like_one_rigid_body():
     params = resolve({"panel_model": "rigid"})
     assert params["camera_inertia"][0] == params["camera_inertia"][1] == params["camera_inertia"][2]

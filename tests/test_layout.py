@@ -36,6 +36,7 @@ def test_paper_numbers_live_only_in_parameters(number):
     assert homes == ["models/parameters.py"]
 
 
+@pytest.mark.slow
 def test_physics_imports_without_exudyn():
     code = ("import sys; sys.modules['exudyn'] = None\n"
             "import models.parameters, models.geometry, models.momentum, models.maneuvers, joints.magnetic, "

@@ -76,6 +76,7 @@ def force_ratio(off, on) -> tuple[float, float]:
     return on.metrics["bearing_force_1x_n"] / off.metrics["bearing_force_1x_n"], predicted
 
 
+@pytest.mark.slow
 def test_notch_removes_the_unbalance_from_the_controllers_input(scans):
     """In the window (from 6 s) the 1x part of what the radial controllers see is below the
     residual of the estimate's convergence, exp(-ε t/2) at the window's start."""
@@ -83,6 +84,7 @@ def test_notch_removes_the_unbalance_from_the_controllers_input(scans):
     assert seen_fraction(result, 6.0) < math.exp(-notch_settings(result.parameters)[1] / 2.0 * 6.0)
 
 
+@pytest.mark.slow
 def test_force_on_the_bus_is_the_rigid_rotors_with_and_without_the_notch(scans):
     """The stators' passive stiffness still carries the unbalance at 1 rev/s (far below the rotor's
     34 Hz mode on it): the 1x force with the notch over without is the rigid rotor's ratio (2 %),
@@ -93,6 +95,7 @@ def test_force_on_the_bus_is_the_rigid_rotors_with_and_without_the_notch(scans):
     assert on.metrics["camera_attitude_error_rms_deg"] > 1.3 * off.metrics["camera_attitude_error_rms_deg"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("setting, message", [
     ("mag_notch_bandwidth_hz=2", "narrower"),
     ("mag_notch_bandwidth_hz=-1", "mag_notch_bandwidth_hz"),

@@ -109,6 +109,7 @@ def test_cache_hit_loads_the_identical_model(tmp_path, monkeypatch):
     np.testing.assert_array_equal(loaded.second_moments, built.second_moments)
 
 
+@pytest.mark.slow
 def test_interrupted_cache_write_leaves_no_entry(tmp_path, monkeypatch):
     coarse = parameters.resolve({"panel_mesh_size": 0.5, "panel_mode_count": 2})
     original_save = FEMinterface.SaveToFile
@@ -127,6 +128,7 @@ def test_interrupted_cache_write_leaves_no_entry(tmp_path, monkeypatch):
     assert panel.reduced_panel(coarse, cache_dir=tmp_path).mass == pytest.approx(PARAMS["panel_mass"], rel=1e-9)
 
 
+@pytest.mark.slow
 def test_cache_folder_follows_environment(tmp_path, monkeypatch):
     monkeypatch.setenv("SATELLITE_CACHE_DIR", str(tmp_path))
     panel.reduced_panel(parameters.resolve({"panel_mesh_size": 0.5, "panel_mode_count": 2}))

@@ -87,6 +87,7 @@ def test_irregular_samples_are_interpolated_onto_the_output_grid():
     assert np.array_equal(same, uniform[uniform >= 1.0])          # uniform samples are kept as they are
 
 
+@pytest.mark.slow
 def test_extra_windows_add_their_indices():
     """pointing_extra_windows (a list of any length, from --set or a TOML array) adds each
     window's RPE and PDE under a suffixed name, equal to the pure function's for that window;

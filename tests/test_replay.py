@@ -33,6 +33,7 @@ def run_folder(tmp_path_factory):
     return out / "free" / "magnetic"
 
 
+@pytest.mark.slow
 def test_solution_file_is_binary_with_every_write_period(run_folder):
     path = run_folder / outputs.SOLUTION_FILE
     assert path.read_bytes()[:6] == b"EXUBIN"
@@ -57,6 +58,7 @@ def test_stored_solution_reproduces_final_positions(tmp_path):
                                        rtol=0, atol=1e-12, err_msg=f"{body}_{name}")
 
 
+@pytest.mark.slow
 def test_replay_rebuilds_the_run_from_its_folder(run_folder):
     """summary.json's parameters rebuild the model; its last state gives the sensor files' values."""
     loaded = replay.load(run_folder)
@@ -73,6 +75,7 @@ def test_replay_rebuilds_the_run_from_its_folder(run_folder):
                                omega[1:], atol=1e-11)
 
 
+@pytest.mark.slow
 def test_scale_exaggerates_camera_motion_relative_to_bus(run_folder):
     loaded = replay.load(run_folder)
     stored = loaded.solution["data"].copy()
@@ -137,12 +140,14 @@ def test_render_still_and_panel_contour(run_folder, tmp_path):
     assert 1e-6 < contour.maxValue < 0.1                    # the panel's largest deflection [m]
 
 
+@pytest.mark.slow
 def test_view_without_display_is_one_line(run_folder):
     result = runs("view", str(run_folder))
     conftest.assert_refused(result, "python -m runs render")
     assert result.stderr.startswith("error: no display:")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args, message", [
     (["--frames", "0"], "--frames 0"),
     (["--size", "161x120"], "even"),
@@ -154,6 +159,7 @@ def test_bad_render_input_is_one_line(run_folder, tmp_path, args, message):
     conftest.assert_refused(result, message)
 
 
+@pytest.mark.slow
 def test_render_of_a_folder_that_is_no_run(tmp_path):
     result = runs("render", str(tmp_path))
     assert result.returncode == 2 and "not a run folder" in result.stderr
@@ -167,6 +173,7 @@ def test_bus_box_has_the_bus_inertia():
     np.testing.assert_allclose(centre, params["bus_centroid"])
 
 
+@pytest.mark.slow
 def test_view_passes_the_exaggerated_solution_to_the_solution_viewer(run_folder, monkeypatch):
     """Everything but the window, which a test cannot open."""
     shown = []

@@ -26,6 +26,7 @@ def summaries(folder):
     return sorted(folder.rglob("summary.json"))
 
 
+@pytest.mark.slow
 def test_unknown_case_is_one_line(tmp_path):
     result = runs("fre", "--out", str(tmp_path))
     assert_refused(result)
@@ -84,6 +85,7 @@ def test_unstable_gains_run_when_asked(tmp_path, capsys):
     assert summaries(tmp_path) == [tmp_path / "free" / "magnetic" / "summary.json"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("force_law", ["symbolic", "python"])
 def test_step_size_collapse_is_reported(tmp_path, force_law):
     """An absurd gain (k = 9e11 N/m, ω h = 170): the solver gives up within the run. Where exactly
@@ -223,6 +225,7 @@ def test_diverging_magnetic_bearing_stops_at_the_excursion_limit(tmp_path, capsy
     assert summaries(tmp_path) == []
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case, setting, message", [
     # before: 20 s of simulation, then a failure in the solver
     ("sinusoidal", "sin_t3=0", "error: sin_t3 = 0 s: must be > 0 (the sinusoidal profile divides by it)"),

@@ -106,6 +106,7 @@ def _angular_momentum_error(result, model, params):
     return np.max(np.linalg.norm(angular - angular[0], axis=1)), np.max(np.linalg.norm(linear - linear[0], axis=1))
 
 
+@pytest.mark.slow
 def test_free_spinup_conserves_momentum_and_counter_rotates_the_bus():
     """scan_spinup, drive = free, ideal joint: the motor's torque pair is internal, so the
     total angular momentum stays 0 (relative to the camera's final spin momentum J_a Ω), and
@@ -137,6 +138,7 @@ def unbalanced_scans():
                                     ("dynamic", {"camera_static_unbalance": 0.0}))}
 
 
+@pytest.mark.slow
 def test_static_unbalance_reaction_is_u_s_omega_squared(unbalanced_scans):
     result = unbalanced_scans["static"]
     params = result.parameters
@@ -149,6 +151,7 @@ def test_static_unbalance_reaction_is_u_s_omega_squared(unbalanced_scans):
     assert result.metrics["bearing_moment_1x_nm"] == pytest.approx(expected * arm, rel=0.01)
 
 
+@pytest.mark.slow
 def test_dynamic_unbalance_reaction_moment_is_u_d_omega_squared(unbalanced_scans):
     result = unbalanced_scans["dynamic"]
     params = result.parameters
@@ -207,6 +210,7 @@ def test_a_torque_limit_too_small_is_a_result_not_an_error():
     assert metrics["scan_rate_reached_rad_s"] == pytest.approx(0.5 * 2.0 / 10.0, rel=0.05)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("setting, message", [
     ("scan_rate=1e4", "scan_rate = 10000 rad/s"),
     ("scan_motor_kp=-1", "scan_motor_kp = -1"),

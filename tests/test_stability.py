@@ -143,6 +143,7 @@ def test_stability_command_writes_its_review(tmp_path):
     assert f"zone A needs {needed:.3g}× the paper's K_D in the radial_lower loop" in section
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("setting, message", [
     ("mag_sample_rate=50", "below twice"),
     ("mag_touchdown_gap=0.6e-3", "must be < mag_air_gap"),

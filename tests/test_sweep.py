@@ -48,6 +48,7 @@ def test_axis_forms():
         parse_axes(["contact_steps_per_impact=10:40:3:log"])
 
 
+@pytest.mark.slow
 @pytest.mark.filterwarnings("ignore:magnetic rotor excursion")
 def test_pool_sweep_matches_single_runs(pool_sweep):
     out, result = pool_sweep
@@ -116,6 +117,7 @@ def test_killed_sweep_resumes_only_the_missing_points(tmp_path):
     assert result.returncode == 2 and "holds another sweep (parameters differ: restitution)" in result.stderr
 
 
+@pytest.mark.slow
 def test_sweep_file_records_unstable_and_refused_points(tmp_path):
     file = tmp_path / "study.toml"
     file.write_text('mag_sign = "physical"\nfree_duration = 0.05\npanel_model = "rigid"\n'
@@ -132,6 +134,7 @@ def test_sweep_file_records_unstable_and_refused_points(tmp_path):
     assert "mag_excursion_limit" in rows["1"]["notes"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args, message", [
     (["sweep", "free", "--connection", "magnetic", "--vary", "mag_kp_radail=1:2:2"], "did you mean 'mag_kp_radial'"),
     (["sweep", "free", "--connection", "magnetic", "--vary", "mag_kp_radial=1:2"], "START:STOP:N"),
