@@ -17,7 +17,6 @@ from runs.sweeps.engine import evaluate
 SHORT = {"free_duration": 2.0, "panel_model": "rigid"}
 
 
-@pytest.mark.slow
 @pytest.mark.filterwarnings("ignore:magnetic rotor excursion")
 def test_summary_indices_are_those_of_the_stored_tilt_after_the_window_start(tmp_path):
     result = run_case("free", "magnetic", out=tmp_path, pointing_requirement_rpe_arcsec=100.0, **SHORT)

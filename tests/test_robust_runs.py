@@ -157,7 +157,6 @@ def test_nonfinite_sensor_values_are_found():
     assert first_nonfinite({"a": data["a"]}) is None
 
 
-@pytest.mark.slow
 def test_rerun_keeps_files_unless_overwrite(tmp_path, capsys):
     args = ["free", "--connection", "ideal", "--out", str(tmp_path), *SHORT_ARGS]
     assert main(args) == 0
