@@ -207,15 +207,15 @@ def pytest_configure(config):
 
 @pytest.fixture(scope="session", autouse=True)
 def _default_panel():
-    """The default panel, in its cache before the first test: which test meets an empty cache
-    first then decides nothing (rule (c))."""
-    from models.panel import reduced_panel
+    """The default panel, in its cache before the first test (built only if missing): which
+    test meets an empty cache first then decides nothing (rule (c))."""
+    from models import panel
     from models.parameters import resolve
-    from models.satellite import bus_node_position
 
     params = resolve()
-    with _quick.unchecked():
-        reduced_panel(params, reference_origin=bus_node_position(params))
+    if not panel._cache_file(panel._fem_inputs(params), None).exists():
+        with _quick.unchecked():
+            panel.reduced_panel(params)
 
 
 @pytest.hookimpl(wrapper=True)
