@@ -94,7 +94,6 @@ def runs_on_mpi(*args, ranks=3, timeout=300) -> subprocess.CompletedProcess:
                           cwd=ROOT, capture_output=True, text=True, timeout=timeout)
 
 
-
 # The quick tier (-m "not slow") stays quick by what its tests do, not by a timer: a test not
 # marked slow fails when it (or a fixture it is the first to use) breaks one of these rules.
 #
@@ -105,7 +104,7 @@ def runs_on_mpi(*args, ranks=3, timeout=300) -> subprocess.CompletedProcess:
 #     sweep workers forked from this process included. A step costs from 0.06 ms (rigid bodies)
 #     to 0.3 ms (the clearance bearing in contact) on 2 cores, more with the flexible panel.
 # (c) It builds a panel's FE model (models.panel._build_fem: a netgen mesh and Craig-Bampton
-#     modes, seconds); the default panel is built, or loaded from its cache, once per session.
+#     modes, seconds). The default panel is built before the first test if its cache lacks it.
 #
 # The budget is what the quick tests' short runs need: SHORT (the free case's first 0.2 s) is
 # 200 steps, the longest (the controlled bus holding still for 3 s) 3000. Above it begin the
