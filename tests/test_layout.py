@@ -77,6 +77,7 @@ def floor_of(folder: str) -> int:
     return next(i for i, names in enumerate(FLOORS) if folder in names)
 
 
+@pytest.mark.slow
 def test_pure_modules_import_without_exudyn():
     analysis = sorted(module_name(p) for p in (ROOT / "runs" / "analysis").glob("*.py") if p.name != "__init__.py")
     code = "import sys; sys.modules['exudyn'] = None\nimport " + ", ".join(PURE + analysis) + "\n"
