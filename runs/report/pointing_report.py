@@ -205,8 +205,9 @@ def ensemble_lines(ensembles, out: Path, figures: Path) -> list[str]:
             spread = "n/a" if statistics["spread"] is None else f"{statistics['spread']:.1e}"
             lines.append(f"| {case} | {connection} | {metric} | {distribution(statistics)} | "
                          f"[{number(low)}, {number(high)}] | {spread} | {where} | {verdict} |")
-    lines += ["", "Cost on this machine (wall time of the command that ran the samples; the sum of the samples' own "
-              "wall times; the 1-minute load average before and after, on a machine shared with other jobs):", "",
+    lines += ["", "Cost on this machine (wall time of the command that ran the samples, for `studies` the one pool "
+              "that ran every study's points and samples together; the sum of the samples' own wall times; the "
+              "1-minute load average before and after, on a machine shared with other jobs):", "",
               "| ensemble | samples | workers | wall [s] | samples' sum [s] | load |", "|---|---|---|---|---|---|"]
     for (case, connection), result in ensembles.items():
         commands = result.get("commands", [])
