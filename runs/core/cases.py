@@ -7,6 +7,7 @@ touchdown bearing (docs/magnetic-bearing.md)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from types import MappingProxyType
 from typing import Callable, Mapping
 
 from models import drives
@@ -108,7 +109,7 @@ def _maneuver_case(name, description, reference, maneuver=None, drives_=("prescr
 _HOLD = ("controlled", "prescribed", "free")
 _AT_REST = ("free", "controlled", "prescribed")
 
-CASES = {case.name: case for case in (
+_DEFINED = {case.name: case for case in (
     Case(name="free", description="free-floating satellite, bus spinning at (0.1, 0.1, 0.1) rad/s, "
          "no external load", paper_reference="Sec. 4.2, Fig. 6", duration=_parameter("free_duration"),
          quiet_from=lambda params: 1.0, spinning=True, auto=PAPER_AUTO),
@@ -150,10 +151,10 @@ CASES = {case.name: case for case in (
 
 
 # the scan case with the magnetic bearing's unbalance rejection: the report compares the two
-CASES["scan_notch"] = replace(CASES["scan"], name="scan_notch", description="the scan case with the magnetic "
-                              "bearing's unbalance rejection (a notch at the scan frequency, mag_unbalance_rejection)",
-                              paper_reference="docs/magnetic-bearing.md", connections=("magnetic",),
-                              auto={"mag_unbalance_rejection": "notch"})
+_NOTCHED = replace(_DEFINED["scan"], name="scan_notch", description="the scan case with the magnetic bearing's "
+                   "unbalance rejection (a notch at the scan frequency, mag_unbalance_rejection)",
+                   paper_reference="docs/magnetic-bearing.md", connections=("magnetic",),
+                   auto={"mag_unbalance_rejection": "notch"})
 
 
 def _with_touchdown(case: Case) -> Case:
@@ -164,7 +165,9 @@ def _with_touchdown(case: Case) -> Case:
                    "docs/magnetic-bearing.md", connections=("magnetic",), auto={**case.auto, "mag_touchdown": "on"})
 
 
+_TOUCHDOWN = {name: _with_touchdown(_DEFINED[name]) for name in ("free", "sinusoidal", "polynomial", "flywheel",
+                                                                   "flywheel_spin")}
 # the paper's cases (name -> its touchdown variant), as the report pairs them
-TOUCHDOWN_VARIANTS = {name: _with_touchdown(CASES[name]).name
-                      for name in ("free", "sinusoidal", "polynomial", "flywheel", "flywheel_spin")}
-CASES.update({variant: _with_touchdown(CASES[name]) for name, variant in TOUCHDOWN_VARIANTS.items()})
+TOUCHDOWN_VARIANTS = {name: case.name for name, case in _TOUCHDOWN.items()}
+# every case by name, in the order the commands list and run them; read-only
+CASES = MappingProxyType({**_DEFINED, _NOTCHED.name: _NOTCHED, **{case.name: case for case in _TOUCHDOWN.values()}})

@@ -249,7 +249,7 @@ def report_stills(out: Path, figures: Path) -> list[tuple[str, str]]:
     made = []
     for case in CASES:
         folder = outputs.run_folder(out, case, "clearance")
-        if (folder / "summary.json").exists() and "docs/scan.md" not in CASES[case].paper_reference:
+        if (folder / "summary.json").exists() and CASES[case].scan is None:
             name = f"still_{case}_clearance.png"
             render_still(folder, Path(figures) / name, size=REPORT_STILL_SIZE, scale=REPORT_STILL_SCALE)
             made.append((name, f"{case}, mechanical bearing, final state, camera motion relative to the bus "
