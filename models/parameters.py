@@ -665,6 +665,60 @@ def _friction_problems(params) -> list[str]:
             "(the friction rises from no friction at the low slip speed to full Coulomb friction at the high one)"]
 
 
+# The densest material (osmium, 22.59 t/m^3): a body of mass m keeps its mass at least as far
+# from its centroid as a ball of it does. And no spacecraft's mass lies farther than 50 m from
+# its centre on average (the largest, the ISS, spans 109 m).
+_DENSEST = 22.59e3            # kg/m^3
+_LARGEST_RMS_RADIUS = 50.0    # m
+
+
+def _rms_radius_problem(body: str, mass: float, moments) -> str | None:
+    """The rms distance of a body's mass from its centroid, sqrt((Ixx + Iyy + Izz) / 2m), from
+    its principal moments: at least a ball's of the densest material, at most _LARGEST_RMS_RADIUS."""
+    radius = math.sqrt(sum(moments) / (2.0 * mass))
+    ball = math.sqrt(0.6) * (3.0 * mass / (4.0 * math.pi * _DENSEST)) ** (1.0 / 3.0)
+    where = (f"{body}_inertia = ({', '.join(f'{m:g}' for m in moments)}) kg m^2 with {body}_mass = {mass:g} kg "
+             f"puts its mass {radius:.3g} m from its centroid on average (sqrt((Ixx + Iyy + Izz) / 2m))")
+    if radius < ball:
+        return f"{where}: less than a ball of osmium, the densest material, has ({ball:.3g} m)"
+    if radius > _LARGEST_RMS_RADIUS:
+        return f"{where}: more than {_LARGEST_RMS_RADIUS:g} m, larger than any spacecraft (the ISS spans 109 m)"
+    return None
+
+
+def _mass_problems(params) -> list[str]:
+    """Masses and inertias a satellite can have: a bus at least as heavy as the camera it
+    carries, and each body's inertia within what its mass can have (_rms_radius_problem)."""
+    bus, camera = params["bus_mass"], params["camera_mass"]
+    if bus < camera:
+        return [f"bus_mass = {bus:g} kg: must be >= camera_mass = {camera:g} kg (the bus carries the camera: "
+                "a bus lighter than its payload is no satellite)"]
+    problems = (_rms_radius_problem(body, params[f"{body}_mass"], params[f"{body}_inertia"])
+                for body in ("bus", "camera"))
+    return [p for p in problems if p]
+
+
+def _unbalance_problems(params) -> list[str]:
+    """The static unbalance moves the camera's centroid off its axis by U_s / m: within the
+    journal the bearings hold, or the camera is no rotor on that shaft."""
+    offset = params["camera_static_unbalance"] / params["camera_mass"]
+    if offset < params["journal_radius"]:
+        return []
+    return [f"camera_static_unbalance = {params['camera_static_unbalance']:g} kg m: puts the "
+            f"{params['camera_mass']:g} kg camera's centroid {offset:.3g} m off its axis, beyond the bearing's "
+            f"journal (journal_radius = {params['journal_radius']:g} m)"]
+
+
+def _sensor_noise_problems(params) -> list[str]:
+    """The magnetic bearing's sensors measure the rotor within its air gap: their noise must be
+    small against it (real ones resolve 0.1-1 µm in gaps of 0.3-1 mm)."""
+    noise, gap = params["mag_sensor_noise"], params["mag_air_gap"]
+    if noise <= 0.1 * gap:
+        return []
+    return [f"mag_sensor_noise = {noise:g} m: must be <= a tenth of mag_air_gap = {gap:g} m (its three standard "
+            "deviations then stay within a third of the gap, short of the touchdown bearing at half of it)"]
+
+
 def _panel_mesh_problems(params) -> list[str]:
     """A flexible panel whose mesh would have more than models.panel.MAX_ELEMENTS tetrahedra."""
     if params["panel_model"] != "ffrf":
@@ -693,6 +747,9 @@ _CROSS_CHECKS = (
      _limit_problems),
     (("panel_model", "panel_length", "panel_width", "panel_mesh_size"), _panel_mesh_problems),
     (("friction_velocity_low", "friction_velocity_high"), _friction_problems),
+    (("bus_mass", "camera_mass", "bus_inertia", "camera_inertia"), _mass_problems),
+    (("camera_static_unbalance", "camera_mass", "journal_radius"), _unbalance_problems),
+    (("mag_sensor_noise", "mag_air_gap"), _sensor_noise_problems),
 )
 
 
@@ -702,16 +759,19 @@ def validate(params) -> list[str]:
     within its parameter's `bounds`; principal inertias must satisfy the triangle inequality;
     then, for parameters valid alone, the checks of several together: sampling periods at
     most the shortest run, maneuvers that end at rest, the limits consistent with the air gap
-    and the journal, and a panel mesh of at most models.panel.MAX_ELEMENTS. The magnetic
-    bearing's stability and resolution depend on the connection: joints.magnetic_law."""
+    and the journal, a panel mesh of at most models.panel.MAX_ELEMENTS, masses and inertias a
+    satellite can have, an unbalance within the journal and sensor noise small against the air
+    gap. The magnetic bearing's stability and resolution depend on the connection:
+    joints.magnetic_law."""
     problems, invalid = [], set()
     for name, parameter in PARAMETERS.items():
         value = params[name]
         problem = _single_problem(parameter, value)
         if problem:
             problems.append(problem)
-        if problem or (parameter.bounds is not None and not _is_number(value)):
-            invalid.add(name)      # a tuple, or a value of the wrong type: no cross check on it
+        numbers = value if isinstance(value, tuple) else (value,)
+        if problem or (parameter.bounds is not None and not all(_is_number(v) for v in numbers)):
+            invalid.add(name)      # a value of the wrong type: no cross check on it
     for names, check in _CROSS_CHECKS:
         if invalid.isdisjoint(names):
             problems += check(params)

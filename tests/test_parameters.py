@@ -269,7 +269,7 @@ def test_bearing_frequency_estimate_is_the_camera_mode_on_a_fixed_bus():
     """With a bus too heavy to move, the estimates are the highest modes of the camera on the
     bearings (tests/test_bearing_modes.py checks those against the assembled model); a 1 s
     step resolves neither."""
-    heavy = {"bus_mass": 1e12, "bus_inertia": (1e15, 1e15, 1e15), "step_size": 1.0}
+    heavy = {"bus_mass": 1e9, "bus_inertia": (1e12, 1e12, 1e12), "step_size": 1.0}     # as conftest.HEAVY_BUS
     for sign in ("paper", "physical"):
         params = resolve({**heavy, "mag_sign": sign})
         m, inertia = params["camera_mass"], params["camera_inertia"][1]
