@@ -22,7 +22,6 @@ from joints.contact_steps import STEP_CONTROL, ContactSteps, impact_velocity_var
 from joints.journal import ClearanceBearing, WhirlWatch
 from joints.loads import connector_load
 from models.geometry import bearing_center, radial_bearing_positions
-from models.parameters import ParameterError
 
 
 # the force_law values this connection runs with: the contact law is not linear, so no builtin
@@ -47,9 +46,6 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
 
     from models.sensors import add_user_sensor   # Exudyn: imported only to assemble
 
-    problems = parameter_problems(params)
-    if problems:
-        raise ParameterError("\n".join(problems))
     bearing = ClearanceBearing(params)
     lower, upper = radial_bearing_positions(params)
     positions = (lower, upper, bearing_center(params))

@@ -25,7 +25,6 @@ from joints.magnetic_extended import attach_extended
 from joints.magnetic_law import (ExcursionCheck, bearing_force, bearings, extended, linear_coefficients,
                                  parameter_problems, stability_problems, summarize)
 from models.geometry import bearing_center
-from models.parameters import ParameterError
 
 
 def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
@@ -34,9 +33,6 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
     collinear (joints.bearing.ReactionMoment: in C++ for the symbolic law, held over each step
     for the built-in one); beyond the paper's bearing (`extended`), the digital controller,
     touchdown bearing and power failure (attach_extended)."""
-    problems = parameter_problems(params)
-    if problems:
-        raise ParameterError("\n".join(problems))
     if extended(params):
         return attach_extended(mbs, bodies, params, sensor_dir)
     sensors, connectors = {}, []

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import difflib
 import os
+import re
 import sys
 import warnings
 from pathlib import Path
@@ -19,11 +20,11 @@ from typing import TYPE_CHECKING, Mapping, Sequence
 
 from joints import CONNECTIONS
 from models.parameters import ParameterError, resolve
-from runs.analysis.pointing import pointing_problems
 from runs.core import outputs
-from runs.core.cases import CASES, case_problems, settled
+from runs.core.cases import CASES
 from runs.core.errors import SimulationError
 from runs.core.phases import phase
+from runs.core.specification import RunSpec, checked, run_problems, specify
 from runs.sweeps.spec import DEFAULT_METRIC, Axis, Sweep, parse_axes
 
 if TYPE_CHECKING:
@@ -69,26 +70,15 @@ def parameters(params: Mapping | None = None, **overrides) -> Mapping:
     return resolve({**(params or {}), **overrides})
 
 
-def check_runnable(connections: Sequence[str], params, allow_unstable: bool = False, case=None) -> None:
-    """Refuse, as one ParameterError, what a chosen connection cannot run, and (unless
-    `allow_unstable`) gains that make it unstable; with `case`, its meaning of 'auto' values
-    and what the case cannot run with (runs.core.cases.case_problems)."""
-    params = settled(case, params) if case is not None else params
-    problems = case_problems(case, params) if case is not None else []
-    problems += [p for c in connections for p in CONNECTIONS[c].parameter_problems(params)]
-    if not allow_unstable:
-        problems += [f"{p}; pass --allow-unstable (allow_unstable=True) to run it anyway"
-                     for c in connections for p in CONNECTIONS[c].stability_problems(params)]
-    if problems:
-        raise ParameterError("\n".join(problems))
-
-
-def check_pointing(cases, params) -> None:
-    """Refuse, as one ParameterError, a pointing_window that does not fit the analysis window of
-    one of `cases` (Case objects), before anything runs."""
-    problems = [p for case in cases for p in pointing_problems(case, params)]
-    if problems:
-        raise ParameterError("\n".join(problems))
+def check_grid(grid, varied: Sequence[str]) -> None:
+    """Refuse, as one ParameterError, a sweep or an ensemble (`grid`: its case, connection and
+    params) whose fixed settings can never run: a problem of its parameters that names none of
+    the `varied` ones. A point's own value that is not physical is that point's refusal,
+    recorded in its row; a sweep runs unstable points (runs.sweeps.engine)."""
+    problems, _ = run_problems(CASES[grid.case], grid.connection, grid.params)
+    fixed = [p for p in problems if not any(re.search(rf"\b{re.escape(name)}\b", p) for name in varied)]
+    if fixed:
+        raise ParameterError("\n".join(fixed))
 
 
 def _say(verbose: bool, text: str, **kwargs) -> None:
@@ -103,33 +93,29 @@ def run_case(case: str, connection: str, params: Mapping | None = None, out: Pat
     folder <out>/<case>/<connection>/ is written as the command line writes it (staged: it
     appears only when complete; an existing one is replaced only with `overwrite`), with
     `plots` unless asked not to. `verbose` prints progress and the result line."""
-    spec = case_named(case)
-    connections_named(connection, spec)
-    resolved = parameters(params, **overrides)
-    check_runnable([connection], resolved, allow_unstable, spec)
-    check_pointing([spec], resolved)
+    connections_named(connection, case_named(case))
+    spec = specify(CASES[case], connection, parameters(params, **overrides), allow_unstable)
     from runs.core import simulate   # Exudyn: imported only when something runs
 
     if out is None:
-        return simulate.run(spec, connection, resolved, progress=verbose)
-    folder = outputs.run_folder(Path(out), spec.name, connection)
-    return _run_to_folder(spec, connection, resolved, folder, overwrite, plots, verbose)
+        return simulate.run_spec(spec, progress=verbose)
+    return _run_to_folder(spec, outputs.run_folder(Path(out), case, connection), overwrite, plots, verbose)
 
 
-def _run_to_folder(case, connection, params, folder: Path, overwrite: bool, plots: bool,
-                   verbose: bool) -> RunResult:
-    """One run, staged: its folder appears only when complete, summary.json written last. The
-    plots are drawn from the run's data in memory."""
+def _run_to_folder(spec: RunSpec, folder: Path, overwrite: bool, plots: bool, verbose: bool) -> RunResult:
+    """One checked run, staged: its folder appears only when complete, summary.json written
+    last. The plots are drawn from the run's data in memory."""
     with phase("import"):
         from runs.core import simulate
 
+    case, connection, params = spec.case, spec.connection, spec.parameters
     label = f"[{case.name}/{connection}]"
     _say(verbose, f"{label} simulating {case.duration(params):g} s ...")
     with outputs.staged_folder(folder, overwrite) as staging:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            result = simulate.run(case, connection, params, sensor_dir=staging / "sensors", progress=verbose,
-                                  solution_file=staging / outputs.SOLUTION_FILE)
+            result = simulate.run_spec(spec, sensor_dir=staging / "sensors", progress=verbose,
+                                       solution_file=staging / outputs.SOLUTION_FILE)
         for warning in caught:
             if verbose:
                 print(f"{label} warning: {warning.message}", file=sys.stderr)
@@ -186,15 +172,14 @@ def run_connections(case: str, connections: str | Sequence[str], params: Mapping
     spec = case_named(case)
     names, out = connections_named(connections, spec), Path(out)
     resolved = parameters(params)
-    check_runnable(names, resolved, allow_unstable, spec)
-    check_pointing([spec], resolved)
+    checked_runs = {c: specify(spec, c, resolved, allow_unstable) for c in names}
     folders = {c: outputs.run_folder(out, spec.name, c) for c in names}
     for folder in folders.values():        # refuse before spending any time
         outputs.check_destination(folder, overwrite)
     kept, results = [], {}
     for connection, folder in folders.items():
         try:
-            results[connection] = _run_to_folder(spec, connection, resolved, folder, overwrite, plots, verbose)
+            results[connection] = _run_to_folder(checked_runs[connection], folder, overwrite, plots, verbose)
         except KeyboardInterrupt:
             raise Interrupted(f"interrupted during {spec.name}/{connection}: {_aftermath(folder, kept)}") from None
         except SimulationError as error:
@@ -247,8 +232,8 @@ def reproduce_paper(out: Path | str = "results", workers: int | None = None, ove
     names = {case.name: [c for c in paper_connections() if case.connections is None or c in case.connections]
              for case in cases}
     for case in cases:
-        check_runnable(names[case.name], resolved, allow_unstable, case)
-    check_pointing(cases, resolved)
+        for connection in names[case.name]:
+            specify(case, connection, resolved, allow_unstable)
     pending = []
     for case in cases:
         for connection in names[case.name]:
@@ -303,12 +288,13 @@ def _paper_comparison(point) -> None:
 
 def _paper_run(point) -> SimulationError | None:
     """The pool's function for one paper run (run_on_pool): its run folder, or the error that
-    stopped it (returned, so that the other runs go on)."""
+    stopped it (returned, so that the other runs go on). reproduce_paper checked the run."""
     job = point["functionData"]
     case, connection = job["runs"][point["run"]]
     folder = outputs.run_folder(Path(job["out"]), case, connection)
     try:
-        _run_to_folder(CASES[case], connection, job["parameters"], folder, job["overwrite"], job["plots"], True)
+        _run_to_folder(checked(CASES[case], connection, job["parameters"]), folder, job["overwrite"], job["plots"],
+                       True)
     except SimulationError as error:
         print(f"error: {error}", file=sys.stderr, flush=True)
         return error
@@ -337,13 +323,12 @@ def sweep(case: str, connection: str, vary: Sequence[str | Axis], out: Path | st
     from runs.report.sweep_plots import plot
     from runs.sweeps.engine import run_sweep
 
-    spec = case_named(case)
-    connections_named([connection])
-    check_runnable([], parameters(params), True, spec)
+    connections_named([connection], case_named(case))
     axes = [a for a in vary if isinstance(a, Axis)] + parse_axes([a for a in vary if not isinstance(a, Axis)])
     out = Path(out) if out is not None else Path("results", "sweeps", "-".join([case, connection,
                                                                                  *(a.name for a in axes)]))
     spec = Sweep(case, connection, tuple(axes), parameters(params), metric)
+    check_grid(spec, [a.name for a in axes])
     rows = run_sweep(spec, out, workers, mpi, resume, overwrite, command)
     for path in plot(spec, rows, out):
         print(f"[sweep] plot -> {path}", flush=True)
@@ -356,7 +341,7 @@ def stability(out: Path | str = "results", params: Mapping | None = None, overwr
     plots: poles, per-loop sensitivity, ISO 14839-3 zones, margins, the zone-A gain study);
     returns the JSON file. Refused like a run: bad input and impossible bearings."""
     resolved = parameters(params)
-    check_runnable(["magnetic"], {**resolved, "mag_controller": "digital"}, allow_unstable=False, case=CASES["free"])
+    specify(CASES["free"], "magnetic", {**resolved, "mag_controller": "digital"})
     from runs.core import stability_record
     from runs.report import stability as review
 
@@ -381,9 +366,14 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
     from runs.sweeps.engine import run_sweep
 
     out, resolved = Path(out), parameters(params)
-    check_pointing([CASES[name] for name in {studies.CASE, *(s.case for s in studies.ENSEMBLES)}], resolved)
+    grids = {study.name: studies.sweep_of(study, resolved) for study in studies.STUDIES}
+    ensembles = {study.name: studies.ensemble_of(study, resolved) for study in studies.ENSEMBLES}
+    for grid in grids.values():
+        check_grid(grid, [a.name for a in grid.axes])
+    for grid in ensembles.values():
+        check_grid(grid, [p.name for p in grid.perturbations])
     for study in studies.STUDIES:
-        grid = studies.sweep_of(study, resolved)
+        grid = grids[study.name]
         print(f"[study {study.name}] {study.title}", flush=True)
         rows = run_sweep(grid, studies.folder(out, study), workers, mpi, resume=not overwrite, overwrite=overwrite,
                          command=command)
@@ -391,7 +381,7 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
     for study in studies.ENSEMBLES:
         print(f"[study {study.name}] {study.samples} perturbed samples", flush=True)
         folder = studies.folder(out, study)
-        _ensemble_to(studies.ensemble_of(study, resolved), folder, workers, mpi, not overwrite, overwrite, command)
+        _ensemble_to(ensembles[study.name], folder, workers, mpi, not overwrite, overwrite, command)
     from runs.report import stability as review
 
     if not overwrite and outputs.finished_with(out / review.FOLDER, resolved, review.RECORD):
@@ -430,8 +420,7 @@ def ensemble(case: str, connection: str, samples: int, perturb: Sequence = (), o
         raise UsageError(f"ensemble: choose one connection: {', '.join(CONNECTIONS)}")
     connections_named([connection], spec)
     resolved = parameters(params)
-    check_runnable([connection], resolved, allow_unstable, spec)
-    check_pointing([spec], resolved)
+    specify(spec, connection, resolved, allow_unstable)
     grid = Ensemble(spec.name, connection, samples, perturbations_of(perturb, resolved), resolved, seed)
     out = Path(out) if out is not None else Path("results", "ensembles", f"{case}-{connection}")
     return _ensemble_to(grid, out, workers, mpi, resume, overwrite, command)

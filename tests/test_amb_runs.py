@@ -235,7 +235,7 @@ def test_failure_drops_the_scanning_rotor_onto_the_touchdown_bearing():
     longer held against its unbalance, reaches the touchdown bearing in the time the unbalance's
     kinematics give (3 %; 0.182 s here, measured 1 % off), radially; the camera barely moved
     before; momentum is kept."""
-    params = resolve({**FAILURE, "camera_dynamic_unbalance": 0.0, "amb_failure_duration": 0.4})
+    params = resolve({**FAILURE, "camera_dynamic_unbalance": 0.0, "amb_failure_duration": 0.4, "pointing_window": 0.1})
     m = run(CASES["amb_failure"], "magnetic", params).metrics
     assert m["amb_failure_time_s"] == params["amb_failure_time"] and m["touchdown_contact_events_total"] > 0
     assert m["drop_duration_s"] == pytest.approx(_unbalance_drop_time(params), rel=0.03)

@@ -332,7 +332,7 @@ def test_drives_agree_across_laws(case, kept):
     """The maneuver joint's offsets and the flywheel torque as symbolic or Python user
     functions (drive_law) give the same run; the model keeps the symbolic ones."""
     short = {"sin_t1": 1.0, "sin_t2": 1.0, "sin_t3": 1.0, "settle_duration": 0.5, "flywheel_duration": 1.0,
-             "panel_model": "rigid"}
+             "panel_model": "rigid", "pointing_window": 0.1}
     metrics = {law: run(CASES[case], "ideal", resolve({**short, "drive_law": law})).metrics
                for law in ("python", "symbolic")}
     for name in ("camera_pointing_error_max_deg", "bus_angular_velocity_final_rad_s"):

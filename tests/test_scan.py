@@ -114,7 +114,7 @@ def test_free_spinup_conserves_momentum_and_counter_rotates_the_bus():
     Euler-parameter generalized-α carries an O((Ω h)²) error in a spinning body's momentum
     (2.4e-8 at h = 1e-4 s here, docs/scan.md), so the run takes h = 5e-5 s and a 1.3 s spin-up."""
     params = resolve({"drive": "free", "panel_model": "rigid", "step_size": 5e-5, "scan_motor_torque_limit": 50.0,
-                      "scan_spinup_duration": 2.0, "scan_transient_duration": 0.5})
+                      "scan_spinup_duration": 2.0, "scan_transient_duration": 0.5, "pointing_window": 0.1})
     model = simulate.assemble(CASES["scan_spinup"], "ideal", params)
     result = simulate.run(CASES["scan_spinup"], "ideal", params)
     spin = result.metrics["scan_rate_reached_rad_s"]

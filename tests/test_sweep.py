@@ -134,6 +134,40 @@ def test_sweep_file_records_unstable_and_refused_points(tmp_path):
     assert "mag_excursion_limit" in rows["1"]["notes"]
 
 
+def test_sweep_whose_fixed_settings_cannot_run_is_refused(tmp_path):
+    """force_law = builtin is no law of the clearance bearing at any restitution: the command is
+    refused before any point runs (its points used to be recorded as failed, one by one)."""
+    from runs.api import sweep
+
+    with pytest.raises(ParameterError, match="force_law = builtin") as refused:
+        sweep("sinusoidal", "clearance", ["restitution=0.5:0.9:2"], tmp_path / "sweep", {"force_law": "builtin"})
+    assert len(str(refused.value).splitlines()) == 1
+    assert not (tmp_path / "sweep").exists()
+
+
+@pytest.mark.slow
+def test_sweep_whose_fixed_settings_cannot_run_is_refused_by_the_command_line(tmp_path):
+    result = runs("sweep", "sinusoidal", "--connection", "clearance", "--set", "force_law=builtin", "--vary",
+                  "restitution=0.5:0.9:2", "--out", str(tmp_path / "sweep"))
+    assert_refused(result, "force_law = builtin")
+    assert not (tmp_path / "sweep").exists()
+
+
+def test_a_swept_value_that_cannot_run_is_the_points_refusal():
+    """A digital controller sampling at 10 Hz cannot follow the bearing, at 10 kHz it can: the
+    sweep over the rate is a command that runs, and the slow point is recorded refused."""
+    from runs.api import check_grid
+    from runs.sweeps.engine import evaluate
+    from runs.sweeps.spec import Axis, Sweep
+
+    base = resolve({**SHORT, "mag_controller": "digital", "mag_sample_rate": 10.0})
+    check_grid(Sweep("free", "magnetic", (Axis("mag_sample_rate", (10.0, 1e4)),), base), ["mag_sample_rate"])
+    with pytest.raises(ParameterError, match="mag_sample_rate = 10 Hz"):
+        check_grid(Sweep("free", "magnetic", (Axis("mag_kd_radial", (0.2, 0.4)),), base), ["mag_kd_radial"])
+    row = evaluate("free", "magnetic", dict(base))
+    assert row["status"] == "refused" and "mag_sample_rate = 10 Hz" in row["notes"]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("args, message", [
     (["sweep", "free", "--connection", "magnetic", "--vary", "mag_kp_radail=1:2:2"], "did you mean 'mag_kp_radial'"),

@@ -1,11 +1,18 @@
-"""Input checks that need no simulation: physical ranges, magnetic stability, parameter files."""
+"""Input checks that need no simulation: physical ranges, magnetic stability, parameter files,
+what a run can be (runs.core.specification), checked once per run."""
+import dataclasses
 import math
+import re
 
 import pytest
 
+from conftest import SHORT, assert_refused, runs
+from joints import CONNECTIONS
 from joints.magnetic_law import stability_problems
 from models.parameters import (PARAMETERS, ParameterError, parse_assignments, parse_toml, resolve,
                                to_toml, validate)
+from runs.core.cases import CASES
+from runs.core.specification import MAX_STEPS, specify
 
 
 def test_defaults_are_valid():
@@ -83,7 +90,7 @@ def test_negative_damping_is_named_unstable():
 
 
 def test_parameter_file_round_trip():
-    changed = resolve({"bus_mass": 0.1 + 0.2, "bus_centroid": (1e-17, -2.5, 3.0), "panel_mode_count": 4,
+    changed = resolve({"bus_mass": 1000 * (0.1 + 0.2), "bus_centroid": (1e-17, -2.5, 3.0), "panel_mode_count": 4,
                        "mag_sign": "physical"})
     for params in (resolve(), changed):
         text = to_toml(params)
@@ -91,7 +98,7 @@ def test_parameter_file_round_trip():
     lines = [line for line in to_toml(resolve()).splitlines() if not line.startswith("#")]
     assert [line.split(" = ")[0] for line in lines] == list(PARAMETERS)
     assert "bus_mass = 2000.0  # [kg] Table 1" in lines
-    assert "bus_mass = 0.30000000000000004  # [kg] Table 1; default 2000.0" in to_toml(changed)
+    assert "bus_mass = 300.00000000000006  # [kg] Table 1; default 2000.0" in to_toml(changed)
 
 
 @pytest.mark.parametrize("text, message", [
@@ -115,3 +122,83 @@ def test_parameter_file_types():
     overrides = parse_toml("bus_mass = 1500\nbus_centroid = [0, 0, 1]\npanel_model = 'rigid'\n", "p.toml")
     assert overrides == {"bus_mass": 1500.0, "bus_centroid": (0.0, 0.0, 1.0), "panel_model": "rigid"}
     assert isinstance(overrides["bus_mass"], float)
+
+
+# Inputs a new user tried that used to start (or run to the end): each is one line before the solve.
+REFUSED_BEFORE_THE_SOLVE = [
+    ({"free_duration": 1e7}, "the free case's 1e+07 s at step_size = 0.001 s is 1e+10 steps"),
+    ({"camera_static_unbalance": 1e6}, "puts the 30 kg camera's centroid 3.33e+04 m off its axis, beyond the "
+                                       "bearing's journal"),
+    ({"mag_controller": "digital", "mag_sensor_noise": 1e3}, "mag_sensor_noise = 1000 m: must be <= a tenth of "
+                                                              "mag_air_gap"),
+    ({"bus_mass": 1e-12}, "bus_mass = 1e-12 kg: must be >= camera_mass = 30 kg"),
+]
+
+
+def _run_refusal(overrides) -> str:
+    with pytest.raises(ParameterError) as refused:
+        specify(CASES["free"], "magnetic", resolve(overrides))
+    return str(refused.value)
+
+
+@pytest.mark.parametrize("overrides, message", REFUSED_BEFORE_THE_SOLVE)
+def test_impossible_runs_are_refused_in_one_line(overrides, message):
+    refusal = _run_refusal(overrides)
+    assert message in refusal and len(refusal.splitlines()) == 1
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("overrides, message", REFUSED_BEFORE_THE_SOLVE)
+def test_impossible_runs_are_refused_by_the_command_line(overrides, message):
+    assert_refused(runs("free", "--connection", "magnetic", *(a for name, value in overrides.items()
+                                                             for a in ("--set", f"{name}={value}"))), message)
+
+
+def test_the_longest_run_is_below_what_exudyn_can_count():
+    """Exudyn holds numberOfSteps in 32 bits: beyond 2^31 - 1 the step size wraps negative and
+    the solver runs backwards (the 'stopped at t = -0.92 s' of a 1e7 s run)."""
+    assert MAX_STEPS < 2**31 - 1
+    step = PARAMETERS["step_size"].value
+    assert "steps" not in " ".join(validate(resolve({"free_duration": MAX_STEPS * step})))
+    specify(CASES["free"], "ideal", resolve({"free_duration": MAX_STEPS * step}))
+    assert "1.01e+08 steps" in _run_refusal({"free_duration": 1.01 * MAX_STEPS * step})
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"bus_inertia": (1e7, 1e7, 1e7)}, "puts its mass 86.6 m from its centroid on average"),
+    ({"camera_inertia": (1e-6, 1e-6, 1e-6)}, "less than a ball of osmium, the densest material, has (0.0528 m)"),
+    ({"camera_static_unbalance": 30 * 25e-3}, "beyond the bearing's journal"),
+    ({"mag_sensor_noise": 0.11 * 0.5e-3}, "mag_sensor_noise"),
+])
+def test_bodies_a_satellite_cannot_have_are_refused(overrides, message):
+    with pytest.raises(ParameterError, match=re.escape(message)):
+        resolve(overrides)
+
+
+def test_the_satellites_in_use_are_accepted():
+    """The Table 1 satellite, the tests' immovable bus (1e9 kg, conftest.HEAVY_BUS) and sensor
+    noise at a tenth of the air gap are bodies and sensors that can be."""
+    assert validate(resolve({"bus_mass": 1e9, "bus_inertia": (1e12, 1e12, 1e12),
+                             "mag_sensor_noise": 0.1 * 0.5e-3, "camera_static_unbalance": 0.99 * 30 * 25e-3})) == []
+
+
+@pytest.mark.filterwarnings("ignore:magnetic rotor excursion")
+def test_a_run_is_checked_once(monkeypatch, tmp_path):
+    """The connection's parameter checks run once per run, whether it runs in memory or into
+    a run folder (they used to run again inside attach, which called them by their module name)."""
+    import joints.magnetic
+    from runs.api import run_case
+
+    calls = []
+    magnetic = CONNECTIONS["magnetic"]
+
+    def counted(params):
+        calls.append(1)
+        return magnetic.parameter_problems(params)
+
+    monkeypatch.setitem(CONNECTIONS, "magnetic", dataclasses.replace(magnetic, parameter_problems=counted))
+    monkeypatch.setattr(joints.magnetic, "parameter_problems", counted)
+    run_case("free", "magnetic", **SHORT)
+    assert len(calls) == 1
+    run_case("free", "magnetic", out=tmp_path, plots=False, **SHORT)
+    assert len(calls) == 2

@@ -20,9 +20,10 @@ from models.attachment import Attachment, combined
 from models import drives, satellite, sensors as satellite_sensors
 from models.hooks import StepHooks
 from runs.core.run_summary import summary_metrics
-from runs.core.cases import Case, bus_drive, commanded_maneuver, run_parameters, settled
+from runs.core.cases import Case, bus_drive, commanded_maneuver
 from runs.core.errors import SimulationError
 from runs.core.phases import phase
+from runs.core.specification import RunSpec, specify
 
 
 _NONFINITE = "a force law or parameter gives NaN or infinite values"
@@ -136,6 +137,12 @@ class Model:
 
 
 def assemble(case: Case, connection: str, params, sensor_dir=None, step_hooks: bool = True) -> Model:
+    """assemble_spec of `case` with `connection` and resolved `params`, checked as a run is
+    (runs.core.specification.specify; unstable gains allowed)."""
+    return assemble_spec(specify(case, connection, params, allow_unstable=True), sensor_dir, step_hooks)
+
+
+def assemble_spec(spec: RunSpec, sensor_dir=None, step_hooks: bool = True) -> Model:
     """The satellite with `connection`, the case's drives and the sensors, assembled; the step
     hooks of the connection and then of the drives composed in Exudyn's slots (models.hooks).
     Drives: the case's own load (flywheel), the bus drive (parameter drive: a prescribed
@@ -143,9 +150,9 @@ def assemble(case: Case, connection: str, params, sensor_dir=None, step_hooks: b
     `step_hooks` False leaves the slots empty: no Python runs per step, and the model lacks what
     the hooks do (the held reaction moment, the excursion and contact checks, the contact
     step control, the controllers): only `python -m runs bench` uses it, for its speed floor.
-    Parameters set to 'auto' take the case's meaning (runs.core.cases.settled), and the scan
-    cases their own solver settings (runs.core.cases.run_parameters)."""
-    params = run_parameters(case, settled(case, params))
+    The model takes the specification's model_parameters: 'auto' settled for the case, the
+    scan cases' own solver settings."""
+    case, connection, params = spec.case, spec.connection, spec.model_parameters
     system = exu.SystemContainer()
     mbs = system.AddSystem()
     scan_rate = params["scan_rate"] if case.scan is not None else None
@@ -190,15 +197,22 @@ def _add_progress_report(mbs, label: str, duration: float, interval_s: float = 2
 
 def run(case: Case, connection: str, params, sensor_dir=None, progress=False,
         solution_file=None, step_hooks: bool = True) -> RunResult:
-    """Simulate `case` with `connection`; sensor files go to `sensor_dir` and the solution file
+    """run_spec of `case` with `connection` and resolved `params`, checked as assemble checks."""
+    return run_spec(specify(case, connection, params, allow_unstable=True), sensor_dir, progress, solution_file,
+                    step_hooks)
+
+
+def run_spec(spec: RunSpec, sensor_dir=None, progress=False, solution_file=None, step_hooks: bool = True) -> RunResult:
+    """Simulate the checked run `spec`; sensor files go to `sensor_dir` and the solution file
     (Exudyn binary, for replay) to `solution_file` if given; `progress` prints Exudyn's progress
-    lines; `step_hooks` as for assemble."""
+    lines; `step_hooks` as for assemble_spec."""
+    case, connection, params = spec.case, spec.connection, spec.parameters
     with phase("build"):
-        model = assemble(case, connection, params, sensor_dir, step_hooks)
+        model = assemble_spec(spec, sensor_dir, step_hooks)
     mbs = model.mbs
 
     duration = case.duration(params)
-    solver_params = {**run_parameters(case, params), **model.connection.solver,
+    solver_params = {**spec.model_parameters, **model.connection.solver,
                      **(model.drive.solver if model.drive is not None else {})}
     settings = solver_settings(solver_params, duration, solution_file)
     if progress:

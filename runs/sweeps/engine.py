@@ -14,8 +14,9 @@ at once, so only the missing points run.
 A point's status: ok; unstable (reached the end although the closed loop is unstable under
 mag_sign, so its numbers describe a bearing that cannot exist); diverged (unstable, and the
 solver stopped); failed (the solver stopped, or the model could not be built, on a stable point);
-refused (a value is not physical, e.g. a clearance <= 0, or pointing_window does not fit the
-analysis window). A sweep runs unstable points rather than refusing them (the CLI's
+refused (a value is not physical, e.g. a clearance <= 0, or the point cannot run:
+runs.core.specification.specify; a command whose fixed settings can never run is refused
+before any point, runs.api.check_grid). A sweep runs unstable points rather than refusing them (the CLI's
 --allow-unstable), so that a study shows where stability ends."""
 from __future__ import annotations
 
@@ -29,13 +30,12 @@ from collections import Counter
 from pathlib import Path
 from typing import Mapping
 
-from joints import CONNECTIONS
 from models.parameters import ParameterError, resolve
-from runs.analysis.pointing import pointing_problems
 from runs.core import outputs
-from runs.core.cases import CASES, case_problems, settled
+from runs.core.cases import CASES
 from runs.core.errors import SimulationError
-from runs.core.simulate import run
+from runs.core.simulate import run_spec
+from runs.core.specification import specify
 from runs.sweeps import table
 from runs.sweeps.spec import Sweep, SweepError
 
@@ -50,19 +50,16 @@ def evaluate(case: str, connection: str, overrides: Mapping) -> dict:
     start = time.perf_counter()
     worker = f"{socket.gethostname()}:{os.getpid()}"
     try:
-        params = resolve(overrides)
-        problems = case_problems(CASES[case], params) + pointing_problems(CASES[case], params)
-        if problems:
-            raise ParameterError("\n".join(problems))
+        spec = specify(CASES[case], connection, resolve(overrides), allow_unstable=True)
     except ParameterError as error:
         return {"status": "refused", "wall_time_s": 0.0, "worker": worker,
                 "notes": " | ".join(str(error).splitlines())}
-    unstable = CONNECTIONS[connection].stability_problems(settled(CASES[case], params))
+    unstable = spec.unstable
     metrics, stopped, stopped_at = {}, [], None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            metrics = run(CASES[case], connection, params).metrics
+            metrics = run_spec(spec).metrics
         except SimulationError as error:
             stopped, stopped_at = [str(error)], error.stop_time
         except Exception as error:   # a model this point cannot build must not stop the other points
