@@ -1,7 +1,8 @@
 """A run's specification: a case, a connection and resolved parameters, checked together once
 and with their 'auto' values settled for the case. Everything that runs a case takes one: a
-single run, the paper job, the points of a sweep or an ensemble, the stability review (and a
-design search would too). No Exudyn needed."""
+single run, the paper job, the points of a sweep or an ensemble (and a design search would
+too); the stability review is checked as the free case's digital magnetic run. No Exudyn
+needed."""
 from __future__ import annotations
 
 from dataclasses import dataclass
