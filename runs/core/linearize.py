@@ -41,6 +41,7 @@ import scipy.linalg
 from joints import amb
 from joints.magnetic_law import axial_law, radial_law
 from runs.core.cases import CASES
+from runs.core.specification import checked
 
 # the satellite at rest with the camera centred: the operating point of the linear analysis
 REST = dataclasses.replace(CASES["free"], name="rest", description="satellite and camera at rest",
@@ -74,9 +75,9 @@ def open_loop_parameters(params) -> dict:
 def linearized(params, case=REST):
     """(M, K, D, nullspace N, model): Exudyn's linearisation of `case`'s assembled model with
     the magnetic bearing as `params` says (z = N q-coordinates, q = q_ref + Nᵀ z)."""
-    from runs.core.simulate import assemble, solver_settings
+    from runs.core.simulate import assemble_spec, solver_settings
 
-    model = assemble(case, "magnetic", params)
+    model = assemble_spec(checked(case, "magnetic", params))     # about a state: no run's checks apply
     settings = solver_settings(params, 1.0)
     mass, stiffness, damping, _, nullspace = model.mbs.ComputeLinearizedSystem(
         settings, projectIntoConstraintNullspace=True, returnConstraintNullspace=True)
@@ -270,11 +271,11 @@ def spinning_state_matrix(params, scan_rate: float, closed: bool = True) -> Spin
     """The satellite with its balanced camera spinning at `scan_rate` [rad/s] relative to the
     resting bus, with the bearings' continuous PD (`closed`) or without gains, linearised by
     central differences of Exudyn's accelerations (state_matrix)."""
-    from runs.core.simulate import assemble, solver_settings
+    from runs.core.simulate import assemble_spec, solver_settings
 
     chosen = closed_loop_parameters(params) if closed else open_loop_parameters(params)
     chosen = {**chosen, "scan_rate": scan_rate, "camera_static_unbalance": 0.0, "camera_dynamic_unbalance": 0.0}
-    model = assemble(SPINNING, "magnetic", chosen)
+    model = assemble_spec(checked(SPINNING, "magnetic", chosen))   # no time steps: the step checks do not apply
     state, coordinates, residual = state_matrix(model.mbs, solver_settings(chosen, 1.0))
     return SpinningLinearisation(state=state, sensing=_physical_sensing(model, coordinates), residual=residual)
 
