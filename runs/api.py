@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import difflib
 import os
-import re
 import sys
 import warnings
 from pathlib import Path
@@ -70,15 +69,24 @@ def parameters(params: Mapping | None = None, **overrides) -> Mapping:
     return resolve({**(params or {}), **overrides})
 
 
-def check_grid(grid, varied: Sequence[str]) -> None:
-    """Refuse, as one ParameterError, a sweep or an ensemble (`grid`: its case, connection and
-    params) whose fixed settings can never run: a problem of its parameters that names none of
-    the `varied` ones. A point's own value that is not physical is that point's refusal,
-    recorded in its row; a sweep runs unstable points (runs.sweeps.engine)."""
-    problems, _ = run_problems(CASES[grid.case], grid.connection, grid.params)
-    fixed = [p for p in problems if not any(re.search(rf"\b{re.escape(name)}\b", p) for name in varied)]
-    if fixed:
-        raise ParameterError("\n".join(fixed))
+def check_grid(grid) -> None:
+    """Refuse, as one ParameterError, a sweep or an ensemble (`grid`: its case, connection,
+    params and point_overrides()) whose fixed settings can never run: the problems every one of
+    its points has, or, where no point can run, the first point's. A point's own value that is not
+    physical is that point's refusal, recorded in its row; a sweep runs unstable points
+    (runs.sweeps.engine)."""
+    case = CASES[grid.case]
+    per_point = []
+    for overrides in grid.point_overrides():
+        try:
+            per_point.append(run_problems(case, grid.connection, resolve({**grid.params, **overrides}))[0])
+        except ParameterError as error:
+            per_point.append(str(error).splitlines())
+    common = [p for p in per_point[0] if all(p in problems for problems in per_point[1:])]
+    if common:
+        raise ParameterError("\n".join(common))
+    if all(per_point):
+        raise ParameterError(f"none of the {len(per_point)} points can run; the first: " + "; ".join(per_point[0]))
 
 
 def _say(verbose: bool, text: str, **kwargs) -> None:
@@ -328,7 +336,7 @@ def sweep(case: str, connection: str, vary: Sequence[str | Axis], out: Path | st
     out = Path(out) if out is not None else Path("results", "sweeps", "-".join([case, connection,
                                                                                  *(a.name for a in axes)]))
     spec = Sweep(case, connection, tuple(axes), parameters(params), metric)
-    check_grid(spec, [a.name for a in axes])
+    check_grid(spec)
     rows = run_sweep(spec, out, workers, mpi, resume, overwrite, command)
     for path in plot(spec, rows, out):
         print(f"[sweep] plot -> {path}", flush=True)
@@ -369,9 +377,9 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
     grids = {study.name: studies.sweep_of(study, resolved) for study in studies.STUDIES}
     ensembles = {study.name: studies.ensemble_of(study, resolved) for study in studies.ENSEMBLES}
     for grid in grids.values():
-        check_grid(grid, [a.name for a in grid.axes])
+        check_grid(grid)
     for grid in ensembles.values():
-        check_grid(grid, [p.name for p in grid.perturbations])
+        check_grid(grid)
     for study in studies.STUDIES:
         grid = grids[study.name]
         print(f"[study {study.name}] {study.title}", flush=True)

@@ -161,9 +161,9 @@ def test_a_swept_value_that_cannot_run_is_the_points_refusal():
     from runs.sweeps.spec import Axis, Sweep
 
     base = resolve({**SHORT, "mag_controller": "digital", "mag_sample_rate": 10.0})
-    check_grid(Sweep("free", "magnetic", (Axis("mag_sample_rate", (10.0, 1e4)),), base), ["mag_sample_rate"])
+    check_grid(Sweep("free", "magnetic", (Axis("mag_sample_rate", (10.0, 1e4)),), base))
     with pytest.raises(ParameterError, match="mag_sample_rate = 10 Hz"):
-        check_grid(Sweep("free", "magnetic", (Axis("mag_kd_radial", (0.2, 0.4)),), base), ["mag_kd_radial"])
+        check_grid(Sweep("free", "magnetic", (Axis("mag_kd_radial", (0.2, 0.4)),), base))
     row = evaluate("free", "magnetic", dict(base))
     assert row["status"] == "refused" and "mag_sample_rate = 10 Hz" in row["notes"]
 

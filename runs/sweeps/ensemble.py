@@ -250,6 +250,11 @@ class Ensemble:
         return SampleDraws(self.seeds, tuple(self.perturbations),
                            {p.name: self.params[p.name] for p in self.perturbations})
 
+    def point_overrides(self):
+        """Each sample's parameter overrides, in sample order."""
+        nominal = {p.name: self.params[p.name] for p in self.perturbations}
+        return (draw(self.perturbations, seed, nominal) for seed in self.seeds)
+
     def perturbed_columns(self) -> set:
         return set(_columns({p.name: self.params[p.name] for p in self.perturbations}))
 

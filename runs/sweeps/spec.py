@@ -3,6 +3,7 @@ file) and the Sweep, a grid of runs of one case with one connection."""
 from __future__ import annotations
 
 import difflib
+import itertools
 import json
 import math
 import tomllib
@@ -153,6 +154,11 @@ class Sweep:
 
     def point_values(self) -> "AxisValues":
         return AxisValues(tuple(axis.name for axis in self.axes))
+
+    def point_overrides(self):
+        """Each point's parameter overrides, in grid order (the first axis slowest)."""
+        names = [axis.name for axis in self.axes]
+        return (dict(zip(names, values, strict=True)) for values in itertools.product(*(axis.values for axis in self.axes)))
 
 
 @dataclass(frozen=True)
