@@ -158,7 +158,8 @@ class Sweep:
     def point_overrides(self):
         """Each point's parameter overrides, in grid order (the first axis slowest)."""
         names = [axis.name for axis in self.axes]
-        return (dict(zip(names, values, strict=True)) for values in itertools.product(*(axis.values for axis in self.axes)))
+        grid = itertools.product(*(axis.values for axis in self.axes))
+        return (dict(zip(names, values, strict=True)) for values in grid)
 
 
 @dataclass(frozen=True)
