@@ -387,6 +387,61 @@ _DEFINITIONS += (
        NON_NEGATIVE),
 )
 
+# --- The flight-like mechanical bearing (docs/ball-bearing.md): a preloaded pair of angular-contact
+# ball bearings, back to back, one at each support plane, on the journal (bore 2 journal_radius =
+# 50 mm). Its steel is contact_youngs_modulus, contact_poisson_ratio.
+_BALL_BEARING = ("7010 C (15° angular-contact ball bearing, ISO 15 dimension series 10: bore 50 mm = "
+                 "2 journal_radius, outside 80 mm, width 16 mm)")
+_DEFINITIONS += (
+    _p("ball_count", 21, "-",
+       f"{_BALL_BEARING}: balls per bearing, 21 x 5/16 in, the fill of its size class (estimate: the maker's "
+       "ball complement was not available here; check against the catalogue table); at least 3", Bounds(3, True)),
+    _p("ball_diameter", 7.938e-3, "m", f"{_BALL_BEARING}: 5/16 in balls (estimate, as ball_count)", POSITIVE),
+    _p("ball_pitch_diameter", 65e-3, "m", f"{_BALL_BEARING}: d_m = (bore + outside diameter) / 2", POSITIVE),
+    _p("ball_contact_angle", 15.0 * DEG, "rad", f"{_BALL_BEARING}: α0 = 15° (suffix C), in (0°, 60°)",
+       Bounds(0.0, False, 60.0 * DEG, False)),
+    _p("ball_inner_conformity", 0.52, "-",
+       "choice: race groove radius / ball diameter, 0.515-0.53 in angular-contact bearings (Harris & "
+       "Kotzalas 2007, Rolling Bearing Analysis, 5th ed.); 0.52 puts Palmgren's deflection formula within 2 %; "
+       "> 0.5 (a groove wider than the ball)", Bounds(0.5)),
+    _p("ball_outer_conformity", 0.52, "-", "choice: as ball_inner_conformity", Bounds(0.5)),
+    _p("ball_preload", 120.0, "N",
+       f"{_BALL_BEARING}: light preload class of a duplex pair of this size, 100-150 N (estimate; check against "
+       "the maker's preload table); the axial load each bearing carries at rest", NON_NEGATIVE),
+    _p("ball_preload_mode", "rigid", "-",
+       "choice: 'rigid' (position preload through a spacer) or 'spring' (the upper bearing's outer ring "
+       "floats axially on a spring of ball_preload_spring_stiffness)", choices=("rigid", "spring")),
+    _p("ball_preload_spring_stiffness", 2e5, "N/m",
+       "choice: a wave-spring preload, soft against the pair's axial stiffness (about 1e8 N/m)", POSITIVE),
+    _p("ball_radial_clearance", 0.0, "m",
+       "choice: radial play of each ball (0 with a preload; with ball_preload = 0 the balls touch only "
+       "where the journal closes it)", NON_NEGATIVE),
+    _p("ball_waviness_amplitude", 0.1e-6, "m",
+       "choice: amplitude of each waviness order on each race, the order of the form error of "
+       "precision races (Harris & Kotzalas 2007, Ch. 8: waviness of a few tenths of a micrometre); 0 turns it off",
+       NON_NEGATIVE),
+    _p("ball_waviness_orders", (20, 21, 22), "-",
+       "choice: race waviness orders Z - 1, Z, Z + 1 (the orders that make the ball-pass forces: "
+       "Z axial, Z ± 1 radial)", COUNT, any_length=True),
+    _p("ball_diameter_variation", 0.5e-6, "m",
+       "ISO 3290-1 grade G10: ball lot diameter variation 0.5 µm; one ball is that much larger (it "
+       "carries the cage frequency); 0 turns it off", NON_NEGATIVE),
+    _p("ball_friction_coefficient", 0.002, "-",
+       "choice: the constant friction coefficient μ = 0.0020 of single-row angular-contact ball bearings "
+       "in SKF's general catalogue, M = μ P d / 2 (P: each bearing's axial ball load, d: the bore)", NON_NEGATIVE),
+    _p("ball_friction_velocity", 1e-3, "rad/s",
+       "choice: the drag rises as tanh(ω / ω_s), a regularised Coulomb torque that reverses with the spin", POSITIVE),
+    _p("ball_friction_viscous", 0.0, "N m s/rad",
+       "choice: 0, a dry-lubricated (MoS2) bearing in vacuum has no oil drag", NON_NEGATIVE),
+    _p("ball_newton_relative_tolerance", 1e-8, "-",
+       "choice: as clearance_newton_relative_tolerance, the preload's stiff contacts stall Newton at 1e-10",
+       FRACTION),
+    _p("ball_newton_absolute_tolerance", 1e-6, "-", "choice, with the relative one", POSITIVE),
+    _p("ball_damping_time", 1e-5, "s",
+       "choice: stiffness-proportional damping; rolling bearings damp d = (0.25-2.5)e-5 s times their "
+       "stiffness (Krämer 1993, Dynamics of Rotors and Foundations); 1e-5 s", NON_NEGATIVE),
+)
+
 PARAMETERS: Mapping[str, Parameter] = MappingProxyType({p.name: p for p in _DEFINITIONS})
 
 
