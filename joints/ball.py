@@ -86,11 +86,11 @@ class BallConnector(BearingConnector):
     def start_step(self, x, spin_angle, spin_rate, held) -> None:
         """Hold the law's state `held` at the step's start state x (and set the symbolic law's values)."""
         self.spin_angle, self.spin_rate, self.held = spin_angle, spin_rate, held
-        self.x0 = np.asarray(x, dtype=float)
+        self.x0 = np.array(x)
         if self.force_law == "symbolic":
-            self.values["force"].SetVector(self.held.force.tolist())
-            self.values["tangent"].SetMatrix(self.held.tangent.tolist())
-            self.values["start"].SetVector(list(x))
+            self.values["force"].SetVector(held.force)
+            self.values["tangent"].SetMatrix(held.tangent)
+            self.values["start"].SetVector(self.x0)
             self.values["drag"].SetValue(self.pair.friction * self.held.axial_load if self.friction else 0.0)
 
     def _record(self, mbs) -> None:

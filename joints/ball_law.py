@@ -131,7 +131,10 @@ class BallPair:
         self.friction_velocity = params["ball_friction_velocity"]
         self.viscous = params["ball_friction_viscous"]
         self._coefficients()
+        self.harmonics = self._harmonic_matrix()
         self._cache = None
+        self.rest = np.zeros((2, 5))
+        self.rest = self._rest(params["bearing_span"])
 
     def azimuths(self, spin_angle) -> np.ndarray:
         """ψ_j of the balls in the housing frame: the cage turns at (1 - r)/2 of the journal."""
@@ -160,6 +163,8 @@ class BallPair:
         coefficient arrays of _coefficients) weighted by x, Q_j and k_j."""
         basis, products, errors = self._placed(spin_angle, form)
         x = np.array([x_lower, x_upper], dtype=float)
+        if form:
+            x += self.rest
         deflection = np.matmul(x[:, None, :], self.deflection_basis)[:, 0] @ basis + errors
         if self.spring is not None:
             deflection[1] += self.sin * self._floating_ring(deflection[1])
@@ -173,18 +178,63 @@ class BallPair:
         return (BearingState(force[0], tangent[0], q[0], float(axial[0])),
                 BearingState(force[1], tangent[1], q[1], float(axial[1])))
 
+    def _rest(self, span) -> np.ndarray:
+        """The journal's rest pose at each plane (2, 5) with the form errors at spin angle 0:
+        the law measures x from it, so that the camera, aligned in its bearing as assembled,
+        starts at rest (zeros without a preload: the pose is then not unique). Newton on the
+        pair's pose at the centre, Σ Tᵀ g(T x) = 0."""
+        planes = [plane_transform(z) for z in (-0.5 * span, 0.5 * span)]
+        if self.preload == 0.0 or (self.waviness == 0.0 and not self.size_error.any()):
+            return np.zeros((2, 5))
+        centre = np.zeros(5)
+        for _ in range(50):
+            states = self.states(planes[0] @ centre, planes[1] @ centre, 0.0)
+            residual = sum(t.T @ state.force for t, state in zip(planes, states, strict=True))
+            stiffness = sum(t.T @ state.tangent @ t for t, state in zip(planes, states, strict=True))
+            centre = centre + np.linalg.solve(stiffness, residual)
+            if np.abs(residual).max() <= 1e-9 * self.preload:
+                break
+        return np.array([t @ centre for t in planes])
+
     def _placed(self, spin_angle, form) -> tuple:
         """The balls' (1, cos ψ, sin ψ) (3, Z), their products (1, c, s, c², c s, s²) (6, Z) and
-        the deflection at x = 0 with the form errors, at `spin_angle`; kept while it repeats (a
-        bearing that does not turn, the tests' many offsets at one angle)."""
+        the deflection at x = 0 with the form errors (2, Z), at `spin_angle`: one product of
+        the harmonics of the cage and race angles with the constant `_harmonics` matrix (the
+        step hook's cost); kept while the angle repeats (a bearing that does not turn)."""
         key = (spin_angle, form)
         if self._cache is None or self._cache[0] != key:
-            e = np.exp(1j * self.cage_ratio * spin_angle) * self.pockets
-            basis = np.array([np.ones_like(e.real), e.real, e.imag])
-            products = np.concatenate([basis, basis[1:2] * basis[1:], basis[2:] * basis[2:]])
-            errors = self.offset + (self.form_error(spin_angle) if form else 0.0)
-            self._cache = (key, (basis, products, errors))
+            cage = self.cage_ratio * spin_angle
+            angles = np.concatenate(([cage, 2.0 * cage], self.orders * cage, self.orders * (cage - spin_angle)))
+            placed = (np.concatenate(([1.0], np.cos(angles), np.sin(angles))) @ self.harmonics).reshape(8, -1)
+            errors = placed[6:] if form else self.offset + np.zeros((2, self.balls.count))
+            self._cache = (key, (placed[:3], placed[:6], errors))
         return self._cache[1]
+
+    def _harmonic_matrix(self) -> np.ndarray:
+        """M such that (1, cos a, sin a) @ M, a = (θ, 2θ, q θ, q (θ - φ)) for the cage angle θ,
+        spin φ and waviness orders q, gives per ball (rows of Z) 1, cos ψ, sin ψ, cos²ψ,
+        cos ψ sin ψ, sin²ψ (ψ = θ + β_j, β_j the pocket) and each bearing's deflection at
+        x = 0 (the offset, the size errors and form_error's waviness)."""
+        z, n = self.balls.count, self.orders.size
+        beta = 2.0 * math.pi * np.arange(z) / z
+        count = 2 + 2 * n
+        m = np.zeros((1 + 2 * count, 8, z))
+        cos, sin = 1, 1 + count                    # rows of cos a_i and sin a_i start here
+        m[0, 0] = 1.0
+        m[cos, 1], m[sin, 1] = np.cos(beta), -np.sin(beta)                   # cos(θ + β)
+        m[cos, 2], m[sin, 2] = np.sin(beta), np.cos(beta)                    # sin(θ + β)
+        m[0, 3] = m[0, 5] = 0.5
+        for row, sign in ((3, 1.0), (5, -1.0)):                              # (1 ± cos(2θ + 2β)) / 2
+            m[cos + 1, row], m[sin + 1, row] = sign * 0.5 * np.cos(2 * beta), -sign * 0.5 * np.sin(2 * beta)
+        m[cos + 1, 4], m[sin + 1, 4] = 0.5 * np.sin(2 * beta), 0.5 * np.cos(2 * beta)   # sin(2θ + 2β) / 2
+        m[0, 6:] = self.offset + self.size_error
+        for i, q in enumerate(self.orders):
+            wave_cos, wave_sin = self.waviness * np.cos(q * beta), self.waviness * np.sin(q * beta)
+            for first in (2 + i, 2 + n + i):                                 # outer race, inner race
+                # lower: A cos(a + q β); upper, a quarter wave on: -A sin(a + q β)
+                m[cos + first, 6], m[sin + first, 6] = wave_cos, -wave_sin
+                m[cos + first, 7], m[sin + first, 7] = -wave_sin, -wave_cos
+        return m.reshape(1 + 2 * count, 8 * z)
 
     def _coefficients(self) -> None:
         """b_j = Σ_m B_m f_m(ψ_j), f = (1, cos ψ, sin ψ): `deflection_basis` (2, 5, 3) holds B;

@@ -110,6 +110,22 @@ def test_steady_scan_carries_the_ball_pass_lines():
         assert spectrum[frequencies == found][0] > 10 * np.median(spectrum), name
 
 
+@pytest.mark.slow
+def test_compiled_held_tangent_law_gives_the_nonlinear_laws_scan():
+    """The compiled law (the tangent held from each step's start) and the Python law (the
+    nonlinear Hertz law in every evaluation) give the same 2 s of scanning: camera error rms and
+    the 1x force on the bus to 2 % (they differ by 0.3 % and 0.6 %), the largest ball load and
+    the drag's work to 1e-3."""
+    from runs.api import run_case
+
+    results = [run_case("scan", "ball", scan_duration=2.0, scan_transient_duration=0.5, force_law=law,
+                        panel_model="rigid").metrics for law in ("symbolic", "python")]
+    compiled, python = results
+    for name, tolerance in (("camera_attitude_error_rms_arcsec", 0.02), ("bearing_force_1x_n", 0.02),
+                            ("ball_load_max_n", 1e-3), ("friction_work_j", 1e-3)):
+        assert compiled[name] == pytest.approx(python[name], rel=tolerance), name
+
+
 @pytest.mark.parametrize("setting, message", [
     ("ball_count=2", "ball_count = 2"),
     ("ball_count=30", "Z D < π d_m"),

@@ -114,3 +114,15 @@ def test_the_force_is_the_gradient_of_the_hertz_energy():
         step[i] = 1e-9
         numeric[:, i] = -(pair.state(0, x + step, 0.3).force - pair.state(0, x - step, 0.3).force) / 2e-9
     assert numeric == pytest.approx(pair.state(0, x, 0.3).tangent, rel=1e-5, abs=1e-3 * np.abs(numeric).max())
+
+
+def test_the_step_hooks_placement_of_balls_and_waviness_is_the_direct_one():
+    """The law's one-product placement of the balls and form errors (its step-hook cost) equals
+    the balls' azimuths and form_error computed directly, at several spin angles."""
+    pair = BallPair(resolve())
+    for angle in (0.0, 0.7, 123.4):
+        basis, products, errors = pair._placed(angle, True)
+        psi = pair.azimuths(angle)
+        assert basis[1] == pytest.approx(np.cos(psi), abs=1e-12)
+        assert products[4] == pytest.approx(np.cos(psi) * np.sin(psi), abs=1e-12)
+        assert errors == pytest.approx(pair.offset + pair.form_error(angle), abs=1e-18)
