@@ -4,8 +4,9 @@ The parameter studies in the sinusoidal maneuver (Sec. 4.3.1, the case the beari
 calibrated on): the camera attitude error versus the mechanical bearing's radial clearance, and
 versus the magnetic bearings' radial PD gains under both signs of k_s (docs/interpretations.md,
 2: both signs must be run and reported). The scan studies in the steady scan (docs/scan.md):
-camera error and bus jitter versus scan_rate for every connection, and what the unbalance and
-the friction add. Each is a sweep (runs/sweeps/engine.py) in <out>/studies/<name>/.
+camera error and bus jitter versus scan_rate for every connection, what the unbalance and the
+friction add, and the ball bearing's preload (docs/ball-bearing.md). Each is a sweep
+(runs/sweeps/engine.py) in <out>/studies/<name>/.
 
 The ensembles (runs/sweeps/ensemble.py, default perturbation) of every case and connection the
 paper's numbers are compared with: ENSEMBLE_SAMPLES samples where the result is chaotic (the
@@ -77,13 +78,24 @@ def _friction_axes(params):
     return (Axis("friction_coefficient", (0.0, params["friction_coefficient"])),)
 
 
+# The ball bearing's preload from a quarter to four times the default (light) class
+PRELOAD_FACTORS = (0.25, 0.5, 1.0, 2.0, 4.0)
+
+
+def _preload_axes(params):
+    return (Axis("ball_preload", tuple(f * params["ball_preload"] for f in PRELOAD_FACTORS), log=True),)
+
+
 SCAN_STUDIES = (
     *(Study(f"scan_rate_{c}", f"scan, {c}: camera error and bus jitter versus scan rate", c, _scan_rate_axes,
-            SCAN_STUDY_RUN, "scan", "camera_attitude_error_rms_deg") for c in ("ideal", "clearance", "magnetic")),
+            SCAN_STUDY_RUN, "scan", "camera_attitude_error_rms_deg")
+      for c in ("ideal", "clearance", "magnetic", "ball")),
     *(Study(f"scan_unbalance_{c}", f"scan, {c}: what the static and the dynamic unbalance add", c, _unbalance_axes,
             SCAN_STUDY_RUN, "scan", "camera_attitude_error_rms_deg") for c in ("clearance", "magnetic")),
     Study("scan_friction_clearance", "scan, clearance: what the friction adds", "clearance", _friction_axes,
           SCAN_STUDY_RUN, "scan", "camera_attitude_error_rms_deg"),
+    Study("scan_preload_ball", "scan, ball: camera error and transmitted force versus preload", "ball",
+          _preload_axes, SCAN_STUDY_RUN, "scan", "camera_attitude_error_rms_deg"),
 )
 
 STUDIES = (
