@@ -420,7 +420,7 @@ _DEFINITIONS += (
        "choice: amplitude of each waviness order on each race, the order of the form error of "
        "precision races (Harris & Kotzalas 2007, Ch. 8: waviness of a few tenths of a micrometre); 0 turns it off",
        NON_NEGATIVE),
-    _p("ball_waviness_orders", (20, 21, 22), "-",
+    _p("ball_waviness_orders", (20.0, 21.0, 22.0), "-",
        "choice: race waviness orders Z - 1, Z, Z + 1 (the orders that make the ball-pass forces: "
        "Z axial, Z ± 1 radial)", COUNT, any_length=True),
     _p("ball_diameter_variation", 0.5e-6, "m",
