@@ -126,3 +126,13 @@ def test_the_step_hooks_placement_of_balls_and_waviness_is_the_direct_one():
         assert basis[1] == pytest.approx(np.cos(psi), abs=1e-12)
         assert products[4] == pytest.approx(np.cos(psi) * np.sin(psi), abs=1e-12)
         assert errors == pytest.approx(pair.offset + pair.form_error(angle), abs=1e-18)
+
+
+def test_line_amplitudes_recover_a_known_signal():
+    """runs.analysis.ball_pass: the least-squares line amplitudes of a sum of sinusoids at
+    non-harmonic frequencies, with an offset and a drift, are each one's amplitude."""
+    from runs.analysis.ball_pass import line_amplitudes
+
+    t = np.arange(0.0, 8.0, 0.004)
+    signal = 0.3 + 0.01 * t + 2.0 * np.cos(2 * np.pi * 9.26 * t + 0.4) + 0.5 * np.sin(2 * np.pi * 11.74 * t)
+    assert line_amplitudes(t, signal, (9.26, 11.74)) == pytest.approx([2.0, 0.5], rel=1e-9)

@@ -149,16 +149,19 @@ def pointing_lines(summaries, ensembles, out: Path, figures: Path, params) -> li
             summary = summaries[(case, connection)]
             cells = [shown(ensembles, case, connection, summary["metrics"], metric) for metric, _ in POINTING_COLUMNS]
             lines.append(f"| {connection} | " + " | ".join(cells) + f" | {_peak(summary, params)} |")
-        mechanical, magnetic = summaries.get((case, "clearance")), summaries.get((case, "magnetic"))
-        if mechanical and magnetic:
+        magnetic = summaries.get((case, "magnetic"))
+        for connection, label in (("clearance", "Mechanical"), ("ball", "Ball-bearing pair")):
+            other = summaries.get((case, connection))
+            if not (other and magnetic):
+                continue
             ratios = []
-            for metric, label in POINTING_COLUMNS:
-                a = central(ensembles, case, "clearance", mechanical["metrics"], metric)
+            for metric, column in POINTING_COLUMNS:
+                a = central(ensembles, case, connection, other["metrics"], metric)
                 b = central(ensembles, case, "magnetic", magnetic["metrics"], metric)
                 if a is not None and b:
-                    ratios.append(f"{label} {a / b:.3g}")
+                    ratios.append(f"{column} {a / b:.3g}")
             if ratios:
-                lines += ["", "Mechanical / magnetic (medians where chaotic): " + ", ".join(ratios) + "."]
+                lines += ["", f"{label} / magnetic (medians where chaotic): " + ", ".join(ratios) + "."]
         moving = [c for c in connections
                   if summaries[(case, c)]["metrics"].get("pointing_ape_max_deg", 0) > ERROR_FLOOR_DEG]
         name = f"jitter_{case}.png"

@@ -69,6 +69,29 @@ def comparison_rows(summaries, ensembles=None):
     return rows
 
 
+SIDE_BY_SIDE = ("ideal", "clearance", "magnetic", "ball")
+
+
+def side_by_side_lines(summaries, ensembles=None) -> list[str]:
+    """The paper's quantities with the four connections side by side, ours (the paper has no
+    ball-bearing numbers); a chaotic one as its ensemble's distribution. None without a ball run."""
+    quantities = []
+    for result in PAPER_RESULTS:
+        for case in (("flywheel", "flywheel_spin") if result.case == "flywheel" else (result.case,)):
+            if (case, result.metric, result.unit) not in quantities:
+                quantities.append((case, result.metric, result.unit))
+    if not any((case, "ball") in summaries for case, _, _ in quantities):
+        return []
+    lines = ["The four connections side by side in the paper's cases: ours only (the paper has no ball-bearing "
+             "numbers; `ball` is the preloaded ball-bearing pair, docs/ball-bearing.md).", "",
+             "| case | quantity | " + " | ".join(SIDE_BY_SIDE) + " |", "|---|---|" + "---|" * len(SIDE_BY_SIDE)]
+    for case, metric, unit in quantities:
+        cells = [pointing_report.shown(ensembles or {}, case, c, (summaries.get((case, c)) or {}).get("metrics"),
+                                       metric) for c in SIDE_BY_SIDE]
+        lines.append(f"| {case} | {metric} [{unit}] | " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
 def _within(ratio) -> bool:
     return ratio is not None and 1 / FACTOR <= ratio <= FACTOR
 
@@ -83,6 +106,13 @@ def findings(summaries, out: Path, ensembles=None) -> list[str]:
             verdict = "holds" if ratio >= 100 else "does not hold"
             lines.append(f"- {case}: the mechanical bearing's largest camera error is {ratio:.0f}x the "
                          f"magnetic bearing's (paper: orders of magnitude) -- {verdict}.")
+        ball = summaries.get((case, "ball"))
+        if ball and magnetic:
+            error = ball["metrics"]["camera_attitude_error_max_deg"]
+            ratio = error / magnetic["metrics"]["camera_attitude_error_max_deg"]
+            lines.append(f"- {case}: the preloaded ball-bearing pair's largest camera error is {number(error)} deg, "
+                         + (f"{1 / ratio:.0f}x less than" if ratio < 1 else f"{ratio:.0f}x") + " the magnetic "
+                         "bearing's (ours only: the flight-like mechanical bearing against the paper's comparison).")
     ensembles = ensembles or {}
     polynomial = summaries.get(("polynomial", "clearance"))
     if polynomial:
@@ -174,7 +204,8 @@ def build(out: Path, params, command: str, stills=()) -> Path:
                      f"{pointing_report.ensemble_cell(statistics, paper)} |")
     misses = [(case, connection, metric) for case, connection, metric, _, _, ratio, _, _ in rows
               if case != "flywheel_spin" and not _within(ratio)]
-    lines += ["", "## Findings", "", *findings(summaries, out, ensembles), ""]
+    lines += ["", *side_by_side_lines(summaries, ensembles)]
+    lines += ["## Findings", "", *findings(summaries, out, ensembles), ""]
     if misses:
         lines += ["## Where we differ, and why", ""]
         lines += [f"- {case}/{connection}, {metric}: "

@@ -13,6 +13,8 @@ import matplotlib.pyplot as plt  # noqa: E402  (backend first: no display needed
 import numpy as np  # noqa: E402
 
 from joints.magnetic_law import radial_law  # noqa: E402
+from joints.ball_law import BallSet, kinematic_frequencies  # noqa: E402
+from runs.analysis.ball_pass import ball_pass_lines  # noqa: E402
 from runs.analysis.harmonics import planar_harmonics  # noqa: E402
 from models.geometry import clearance_tilt_limit  # noqa: E402
 from runs.analysis.metrics import ARCSEC_PER_DEG  # noqa: E402
@@ -28,9 +30,9 @@ from runs.sweeps.studies import SCAN_STUDIES, folder as study_folder  # noqa: E4
 
 SCAN_CASES = ("scan_spinup", "scan", "scan_maneuver", "scan_notch")
 MANEUVERS = (("sinusoidal", "sinusoidal_controlled"), ("polynomial", "polynomial_controlled"))
-CONNECTIONS = ("ideal", "clearance", "magnetic")
+CONNECTIONS = ("ideal", "clearance", "magnetic", "ball")
 _STYLE = {"ideal": dict(color="k", lw=1.4), "clearance": dict(color="tab:red", lw=0.8),
-          "magnetic": dict(color="tab:blue", lw=0.8)}
+          "magnetic": dict(color="tab:blue", lw=0.8), "ball": dict(color="tab:green", lw=0.8)}
 
 
 def _times(count: int) -> str:
@@ -50,7 +52,8 @@ def _contact_onsets(folder: Path, start: float, end: float = math.inf) -> int | 
 
 SCAN_COLUMNS = ("camera_attitude_error_max_deg", "camera_attitude_error_rms_arcsec", "jitter_peak_to_peak_deg",
                 "bus_jitter_rms_deg", "bus_attitude_error_max_deg", ("bearing_force_1x_n", "bearing_force_2x_n"),
-                ("bearing_moment_1x_nm", "bearing_moment_2x_nm"), "contact_events_total", "friction_work_j")
+                ("bearing_moment_1x_nm", "bearing_moment_2x_nm"), "contact_events_total", "friction_work_j",
+                "friction_torque_max_n_m")
 SPINUP_COLUMNS = ("scan_within_1_percent_from_s", "scan_motor_torque_max_nm", "bus_attitude_error_max_deg",
                   "camera_attitude_error_max_deg", "contact_events_total")
 
@@ -77,8 +80,8 @@ def _rows(summaries, ensembles, case: str, columns) -> list[str]:
 def _scan_table(summaries, ensembles, case: str) -> list[str]:
     lines = ["| connection | camera error max [deg] | camera error rms [arcsec] | camera jitter p-p [deg] | "
              "bus jitter rms [deg] | bus attitude error max [deg] | bearing force 1x / 2x [N] | "
-             "bearing moment 1x / 2x [N m] | contact onsets | friction work [J] |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "bearing moment 1x / 2x [N m] | contact onsets | friction work [J] | drag torque max [N m] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     return lines + _rows(summaries, ensembles, case, SCAN_COLUMNS)
 
 
@@ -135,6 +138,90 @@ def _scan_findings(summaries, ensembles, out: Path, params) -> list[str]:
             lines.append(f"- Scanning, the mechanical bearing's camera error is {ratio:.0f}x the magnetic one's "
                          "(rms): both are set by the unbalance moment, against the clearance or the magnetic "
                          "stiffness.")
+    return lines
+
+
+def _ball_lines(summaries, out: Path) -> list[str]:
+    """The ball-bearing pair in steady scan (docs/ball-bearing.md): its stiffness, ball loads, drag
+    torque and ball-pass lines, how it compares with the magnetic bearing, and the preload study."""
+    ball = summaries.get(("scan", "ball"))
+    if ball is None:
+        return []
+    m, p = ball["metrics"], ball["parameters"]
+    folder, quiet = run_folder(out, "scan", "ball"), CASES["scan"].quiet_from(p)
+    force, tilt = (load_sensor(folder, name) for name in ("bearing_force", "camera_attitude_error"))
+    lines = ball_pass_lines(force[force[:, 0] >= quiet], tilt[tilt[:, 0] >= quiet],
+                            m["scan_rate_reached_rad_s"] / (2 * math.pi), p)
+    f = lines["frequencies_hz"]
+    result = ["### The ball-bearing pair (`ball`)", "",
+              "The mechanical bearing a scan mechanism flies: a preloaded back-to-back pair of 15° angular-contact "
+              f"ball bearings, {p['ball_count']:g} balls of {p['ball_diameter'] * 1e3:.4g} mm each, preload "
+              f"{p['ball_preload']:g} N (docs/ball-bearing.md; the paper has no such bearing: ours only).", "",
+              "| steady scan | value |", "|---|---|",
+              "| stiffness at rest: axial / radial [N/m], tilt [N m/rad] | "
+              f"{number(m['bearing_stiffness_axial_n_per_m'])} / {number(m['bearing_stiffness_radial_n_per_m'])}, "
+              f"{number(m['bearing_stiffness_tilt_n_m_per_rad'])} |",
+              f"| largest ball load [N], its Hertz pressure [GPa] | {number(m['ball_load_max_n'])}, "
+              f"{number(m['ball_contact_stress_max_pa'] / 1e9)} |",
+              f"| drag torque max [N m], its work [J] | {number(m['friction_torque_max_n_m'])}, "
+              f"{number(m['friction_work_j'])} |",
+              f"| FTF / BPFO / BPFI / BSF [Hz] | {number(f['ftf'])} / {number(f['bpfo'])} / {number(f['bpfi'])} / "
+              f"{number(f['bsf'])} |",
+              f"| axial force on the bus at BPFO / BPFI [N] | {number(lines['axial_bpfo_n'])} / "
+              f"{number(lines['axial_bpfi_n'])} |",
+              f"| in-plane force on the bus at BPFO [N] | {number(lines['radial_bpfo_n'])} |",
+              f"| camera tilt at FTF [arcsec] | {number(lines['tilt_ftf'] * ARCSEC_PER_DEG)} |", ""]
+    magnetic, clearance = summaries.get(("scan", "magnetic")), summaries.get(("scan", "clearance"))
+    if magnetic:
+        b, g = m["camera_attitude_error_rms_arcsec"], magnetic["metrics"]["camera_attitude_error_rms_arcsec"]
+        compared = f"{g / b:.0f}x less than" if b < g else f"{b / g:.0f}x more than"
+        moment, stiffness = m["bearing_moment_1x_nm"], m["bearing_stiffness_tilt_n_m_per_rad"]
+        unbalance_tilt = math.degrees(moment / stiffness) * ARCSEC_PER_DEG
+        result += [f"- The flight-like mechanical bearing's camera error in steady scan is {number(b)} arcsec rms, "
+                   f"{compared} the magnetic bearing's {number(g)} arcsec"
+                   + (f" (the clearance bearing: {number(clearance['metrics']['camera_attitude_error_rms_arcsec'])}"
+                      " arcsec)" if clearance else "")
+                   + ": its preloaded balls hold the unbalance moment of "
+                   f"{number(m['bearing_moment_1x_nm'])} N m with a tilt stiffness of "
+                   f"{number(m['bearing_stiffness_tilt_n_m_per_rad'])} N m/rad, a tilt of "
+                   f"{number(unbalance_tilt)} arcsec; the rest is the races' form errors rolling under the balls.",
+                   f"- It passes {number(m['bearing_force_1x_n'])} N to the bus at 1x (magnetic "
+                   f"{number(magnetic['metrics']['bearing_force_1x_n'])} N: both transmit the unbalance, being stiff "
+                   f"against the scan frequency), and adds ball-pass lines of {number(lines['axial_bpfo_n'])} and "
+                   f"{number(lines['axial_bpfi_n'])} N at {number(f['bpfo'])} and {number(f['bpfi'])} Hz and a drag "
+                   f"torque of {number(m['friction_torque_max_n_m'])} N m that the motor overcomes and the bus feels; "
+                   "the magnetic bearing has neither.", ""]
+    result += _preload_lines(out)
+    return result
+
+
+def _preload_lines(out: Path) -> list[str]:
+    """The preload study (scan_preload_ball): the pair's stiffness, loads and drag against the
+    camera error and the force on the bus."""
+    rows = _study_rows(out, "scan_preload_ball")
+    if not rows:
+        return []
+    rows = sorted(rows, key=lambda r: r["ball_preload"])
+    lines = ["Preload, ball-bearing pair (8 s of scan each):", "",
+             "| preload [N] | radial stiffness [N/m] | largest ball load [N] | Hertz pressure [GPa] | camera error "
+             "rms [arcsec] | bus jitter rms [deg] | force 1x [N] | drag torque max [N m] | friction work [J] |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    lines += [f"| {number(r['ball_preload'])} | {number(r['bearing_stiffness_radial_n_per_m'])} | "
+              f"{number(r['ball_load_max_n'])} | {number(r['ball_contact_stress_max_pa'] / 1e9)} | "
+              f"{number(r['camera_attitude_error_rms_arcsec'])} | {number(r['bus_jitter_rms_deg'])} | "
+              f"{number(r['bearing_force_1x_n'])} | {number(r['friction_torque_max_n_m'])} | "
+              f"{number(r['friction_work_j'])} |" for r in rows]
+    low, high = rows[0], rows[-1]
+    span = high["ball_preload"] / low["ball_preload"]
+    drag = high["friction_torque_max_n_m"] / low["friction_torque_max_n_m"]
+    lines += ["", f"- Over a {span:g}x preload the camera error changes by "
+              f"{high['camera_attitude_error_rms_arcsec'] / low['camera_attitude_error_rms_arcsec'] - 1:+.1%} and the "
+              f"1x force by {high['bearing_force_1x_n'] / low['bearing_force_1x_n'] - 1:+.1%}, while the stiffness "
+              f"grows {high['bearing_stiffness_radial_n_per_m'] / low['bearing_stiffness_radial_n_per_m']:.2f}x (as "
+              f"F_p^(1/3)) and the drag torque {drag:.1f}x: "
+              "the error is the races' form errors, a displacement the stiffness does not resist, and the bearing is "
+              "stiff against the unbalance at every preload; a heavier preload only costs drag (and bus jitter) and "
+              "contact stress.", ""]
     return lines
 
 
@@ -377,10 +464,17 @@ def bearing_force_spectrum(summaries, out: Path, path: Path, case: str = "scan")
     if rate:
         for k in (1, 2):
             ax.axvline(k * rate / (2 * math.pi), color="gray", ls=":", lw=1)
+    label, top = "frequency [Hz] (dotted: 1x and 2x the scan)", 10.0
+    if "ball" in folders and rate:
+        parameters = summaries[(case, "ball")]["parameters"]
+        lines = kinematic_frequencies(rate / (2 * math.pi), BallSet.from_params(parameters))
+        for name in ("bpfo", "bpfi"):
+            ax.axvline(lines[name], color=_STYLE["ball"]["color"], ls="--", lw=0.8)
+        label, top = label[:-1] + "; dashed: the ball pair's BPFO, BPFI)", max(top, 1.3 * lines["bpfi"])
     ax.set_ylim(bottom=max(ax.get_ylim()[0], 1e-10 * ax.get_ylim()[1]))
-    ax.set_xlabel("frequency [Hz] (dotted: 1x and 2x the scan)")
+    ax.set_xlabel(label)
     ax.set_ylabel("PSD of the bearing force on the bus [N²/Hz]")
-    ax.set_xlim(0, 10)
+    ax.set_xlim(0, top)
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     ax.set_title(f"{case}: bearing force on the bus, in the bearing plane")
@@ -426,6 +520,7 @@ def report_lines(summaries, ensembles, out: Path, figures: Path, params) -> list
              "Model, choices and sources: docs/scan.md.", "",
              "### Steady scan (`scan`)", "", *_scan_table(summaries, ensembles, "scan"), "",
              *_scan_findings(summaries, ensembles, out, params), "",
+             *_ball_lines(summaries, out),
              *_notch_lines(summaries, out, params),
              "### Spin-up from rest (`scan_spinup`)", "", *_spinup_lines(summaries, ensembles), "",
              "### The sinusoidal maneuver while scanning (`scan_maneuver`)", "",
