@@ -5,7 +5,8 @@ Each bearing is one connector at its plane (joints.bearing's, with the reaction 
 law takes the journal's offset and tilt there, x = (u, θx, θy), and gives the force and moment on
 the journal, plus the drag torque about the axis (with bearing_friction = on). A pre-step hook
 places the cage and the waviness (from the journal's unwrapped spin relative to the housing) and
-evaluates the law at the step's start state. The law then runs as force_law says:
+evaluates the law at the step's start state (anew only where the journal turned or moved by
+RELINEARIZE of the preload deflection). The law then runs as force_law says:
     python    the nonlinear law in every evaluation (the reference);
     symbolic  its tangent at the step's start, g0 - K (x - x0) - τ K ẋ, recorded once as an
               exudyn.symbolic expression on named vector and matrix values the hook sets: the
@@ -28,6 +29,12 @@ from joints.loads import connector_load
 from models.attachment import Attachment
 from models.geometry import bearing_center, radial_bearing_positions
 from models.parameters import ParameterError
+
+
+# The held law is evaluated anew where the pose moved by this fraction of the preload deflection
+# (or the journal turned): the held tangent's error then stays of second order, about
+# (3/8) 1e-6 of the force.
+RELINEARIZE = 1e-3
 
 
 def _plane_state(mbs, connector) -> tuple:
@@ -165,18 +172,34 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
     spin = SpinAngle()
     record = {"load": 0.0, "torque": 0.0, "work": 0.0, "last": None, "start": None}
 
+    tolerance = RELINEARIZE * pair.deflection
+
+    def moved(states) -> bool:
+        """Whether a plane's offset, or its tilt at the groove radius, left the held pose by more
+        than `tolerance`."""
+        for connector, (x, _, _, _) in zip(connectors, states, strict=True):
+            change = np.abs(np.subtract(x, connector.x0))
+            if max(change[:3].max(), pair.groove_radius * change[3:].max()) > tolerance:
+                return True
+        return False
+
     def pre_step(mbs_, t):
-        """Hold the law at the step's start (once: a redone step starts from the same state), and
-        meter the largest ball load and the drag's work (trapezoidal over the steps)."""
-        states = [_plane_state(mbs_, c) for c in connectors]
+        """Hold the law at the step's start (once: a redone step starts from the same state) where
+        the journal turned or moved (`moved`), and meter the largest ball load and the drag's work
+        (trapezoidal over the steps)."""
         start = mbs_.systemData.GetTime()
         if start == record["start"]:
             return True
         record["start"] = start
+        states = [_plane_state(mbs_, c) for c in connectors]
         angle = spin.update(states[0][2])
-        held = pair.states(states[0][0], states[1][0], angle)
-        for connector, (x, _, _, rate), state in zip(connectors, states, held, strict=True):
-            connector.start_step(x, angle, rate, state)
+        if record["last"] is None or abs(angle - connectors[0].spin_angle) > 1e-9 or moved(states):
+            held = pair.states(states[0][0], states[1][0], angle)
+            for connector, (x, _, _, rate), state in zip(connectors, states, held, strict=True):
+                connector.start_step(x, angle, rate, state)
+        else:
+            for connector, (_, _, _, rate) in zip(connectors, states, strict=True):
+                connector.spin_rate = rate
         record["load"] = max(record["load"], *(float(c.held.loads.max()) for c in connectors))
         torque = sum(c.torque(c.held.axial_load, c.spin_rate) for c in connectors)
         power = torque * connectors[0].spin_rate

@@ -200,9 +200,11 @@ class BallPair:
         """The balls' (1, cos ψ, sin ψ) (3, Z), their products (1, c, s, c², c s, s²) (6, Z) and
         the deflection at x = 0 with the form errors (2, Z), at `spin_angle`: one product of
         the harmonics of the cage and race angles with the constant `_harmonics` matrix (the
-        step hook's cost); kept while the angle repeats (a bearing that does not turn)."""
-        key = (spin_angle, form)
-        if self._cache is None or self._cache[0] != key:
+        step hook's cost); kept while the angle stays within 1e-9 rad (a bearing that does not
+        turn: its unwrapped angle still changes by round-off)."""
+        if (self._cache is None or self._cache[0][1] != form
+                or abs(self._cache[0][0] - spin_angle) > 1e-9):
+            key = (spin_angle, form)
             cage = self.cage_ratio * spin_angle
             angles = np.concatenate(([cage, 2.0 * cage], self.orders * cage, self.orders * (cage - spin_angle)))
             placed = (np.concatenate(([1.0], np.cos(angles), np.sin(angles))) @ self.harmonics).reshape(8, -1)
