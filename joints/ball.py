@@ -62,25 +62,22 @@ class BallConnector(BearingConnector):
         self.held = pair.state(side, np.zeros(5))
         self.spin_rate = 0.0
         self.x0 = np.zeros(5)
-        super().__init__(mbs, bodies, {**params, "force_law": "python"}, position, self.held_force)
+        # no force(u, v): the law takes the tilt too (`load`); built as a Python connector (its user
+        # function is this class's _spring_force), then, for the symbolic law, given the recorded one
+        super().__init__(mbs, bodies, {**params, "force_law": "python"}, position, None)
         self.force_law = params["force_law"]
         if self.force_law == "symbolic":
             self._record(mbs)
 
     def torque(self, axial_load, spin_rate) -> float:
         """This bearing's drag torque on the journal about the axis [N m]."""
-        return self.pair.friction_torque(axial_load, spin_rate) if self.friction else 0.0
+        return self.pair.drag(self.pair.friction * axial_load, spin_rate) if self.friction else 0.0
 
     def load(self, x, rate, spin_rate) -> list:
         """(f_x, f_y, f_z, m_x, m_y, m_z) on the journal, the nonlinear law at x with the held cage."""
         state = self.pair.state(self.side, x, self.spin_angle)
         f = state.force - self.damping * (state.tangent @ np.asarray(rate))
         return [*f.tolist(), self.torque(state.axial_load, spin_rate)]
-
-    def held_force(self, u, v):
-        """The force of the held state at offset u (the step's tilt), for the bearing's load."""
-        x = np.array([*u, *self.x0[3:]])
-        return (self.held.force - self.held.tangent @ (x - self.x0))[:3].tolist()
 
     def _spring_force(self, mbs, t, item, u, rotation, v, angular_velocity, stiffness, damping,
                       rot0, rot1, offset):
@@ -121,8 +118,7 @@ class BallConnector(BearingConnector):
             rate = s.Vector([velocity[0], velocity[1], velocity[2], angularVelocity[0], angularVelocity[1]])
             f = values["force"] - values["tangent"] * (x - values["start"] + rate * tau)
             spin = angularVelocity[2]
-            mz = (-values["drag"] * s.tanh(spin / pair.friction_velocity) - 0.5 * pair.viscous * spin
-                  if friction else 0.0 * spin)
+            mz = pair.drag(values["drag"], spin, s.tanh) if friction else 0.0 * spin
             force = (f[0], f[1], f[2])
             recorded.append((displacement, velocity, reaction_of(displacement, force)))
             return [-f[0], -f[1], -f[2], -f[3], -f[4], -mz]

@@ -275,11 +275,11 @@ class BallPair:
         """The law of bearing `side` (0 lower, 1 upper) at x."""
         return self.states(x, x, spin_angle, form)[side]
 
-    def friction_torque(self, axial_load, spin_rate) -> float:
-        """Drag torque [N m] on the journal about the axis of one bearing carrying `axial_load`
-        [N] at relative spin `spin_rate` [rad/s] (half the pair's viscous drag)."""
-        return (-self.friction * axial_load * math.tanh(spin_rate / self.friction_velocity)
-                - 0.5 * self.viscous * spin_rate)
+    def drag(self, coulomb, spin_rate, tanh=math.tanh):
+        """Drag torque [N m] on the journal about the axis of one bearing whose Coulomb drag is
+        `coulomb` (μ d/2 times its axial ball load) at relative spin `spin_rate` [rad/s], with half
+        the pair's viscous drag; plain arithmetic and `tanh` (exudyn.symbolic's to record it)."""
+        return -coulomb * tanh(spin_rate / self.friction_velocity) - 0.5 * self.viscous * spin_rate
 
 
 @dataclass(frozen=True)
