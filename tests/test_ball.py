@@ -6,7 +6,7 @@ import math
 import exudyn as exu
 import numpy as np
 import pytest
-from conftest import assert_refused, journal_model, runs
+from conftest import journal_model
 
 from joints import ball
 from joints.ball_law import BallPair, kinematic_frequencies, pair_stiffness, plane_transform
@@ -134,6 +134,12 @@ def test_compiled_held_tangent_law_gives_the_nonlinear_laws_scan():
     ("ball_inner_conformity=0.5", "ball_inner_conformity = 0.5"),
     ("ball_preload=-1", "ball_preload = -1"),
 ])
-def test_a_bearing_that_cannot_be_built_is_refused(setting, message):
-    assert_refused(runs("free", "--connection", "ball", "--set", setting, "--set", "free_duration=0.01",
-                        "--out", "/nonexistent/never-written"), message)
+def test_a_bearing_that_cannot_be_built_is_refused(setting, message, capsys, tmp_path):
+    """The command line, in this process: exit 2, one line naming the cause, nothing written."""
+    from runs.cli import main
+
+    code = main(["free", "--connection", "ball", "--set", setting, "--set", "free_duration=0.01",
+                 "--out", str(tmp_path / "never-written")])
+    error = capsys.readouterr().err
+    assert code == 2 and len(error.splitlines()) == 1 and message in error and "Traceback" not in error, error
+    assert not (tmp_path / "never-written").exists()
