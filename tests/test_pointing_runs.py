@@ -17,7 +17,6 @@ from runs.sweeps.engine import evaluate
 SHORT = {"free_duration": 2.0, "panel_model": "rigid"}
 
 
-@pytest.mark.slow
 @pytest.mark.filterwarnings("ignore:magnetic rotor excursion")
 def test_summary_indices_are_those_of_the_stored_tilt_after_the_window_start(tmp_path):
     result = run_case("free", "magnetic", out=tmp_path, pointing_requirement_rpe_arcsec=100.0, **SHORT)
@@ -87,6 +86,7 @@ def test_irregular_samples_are_interpolated_onto_the_output_grid():
     assert np.array_equal(same, uniform[uniform >= 1.0])          # uniform samples are kept as they are
 
 
+@pytest.mark.slow
 def test_extra_windows_add_their_indices():
     """pointing_extra_windows (a list of any length, from --set or a TOML array) adds each
     window's RPE and PDE under a suffixed name, equal to the pure function's for that window;
