@@ -7,6 +7,7 @@ import re
 import numpy as np
 import pytest
 
+from joints import CONNECTIONS
 from runs.api import reproduce_paper
 from runs.core.cases import CASES
 
@@ -46,7 +47,7 @@ def test_every_run_is_written_alike(jobs):
 
     serial, parallel = jobs
     summaries, others = (sorted(p.relative_to(job) for p in job.glob("*/*/summary.json")) for job in jobs)
-    expected = sum(3 if case.connections is None else len(case.connections) for case in CASES.values()
+    expected = sum(len(CONNECTIONS) if case.connections is None else len(case.connections) for case in CASES.values()
                    if case.in_paper)
     assert len(summaries) == expected and summaries == others
     for summary in summaries:
@@ -68,7 +69,8 @@ def test_the_report_is_the_same_but_for_wall_times(jobs):
         return re.sub(r"^(\| \w+ \| \w+ \| [\d.]+ \| )[\d.]+ \|", r"\1 |", text, flags=re.M)
 
     serial, parallel = (without_wall_times((job / "REPORT.md").read_text()) for job in jobs)
-    assert serial == parallel and serial.count("\n| free | ") == 3 + 2     # the runs, touchdown off and on
+    # the runs (every connection), touchdown off and on
+    assert serial == parallel and serial.count("\n| free | ") == len(CONNECTIONS) + 2
     assert "\n| free_touchdown | magnetic | " in serial and "## Touchdown bearing in the paper's cases" in serial
     figures = sorted(p.name for p in (jobs[0] / "figures").iterdir())
     assert figures and figures == sorted(p.name for p in (jobs[1] / "figures").iterdir())
