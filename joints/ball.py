@@ -28,7 +28,6 @@ from joints.connection import Connection
 from joints.loads import connector_load
 from models.attachment import Attachment
 from models.geometry import bearing_center, radial_bearing_positions
-from models.parameters import ParameterError
 
 
 # The held law is evaluated anew where the pose moved by this fraction of the preload deflection
@@ -144,10 +143,6 @@ class SpinAngle:
         return self.angle
 
 
-def parameter_problems(params) -> list[str]:
-    return ball_law.parameter_problems(params)
-
-
 def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
     """The two bearings' connectors at the support planes, the reaction moment, the pre-step hook
     that holds the law at each step's start, and the sensor ball_bearing (largest ball load of
@@ -156,9 +151,6 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
     drag torque's largest value and work."""
     from models.sensors import add_user_sensor   # Exudyn: imported only to assemble
 
-    problems = parameter_problems(params)
-    if problems:
-        raise ParameterError("\n".join(problems))
     pair = BallPair(params)
     friction = params["bearing_friction"] == "on"
     positions = radial_bearing_positions(params)
@@ -240,5 +232,5 @@ def attach(mbs, bodies, params, sensor_dir=None) -> Attachment:
 
 CONNECTION = Connection(name="ball", summary="preloaded pair of angular-contact ball bearings, back to back, "
                         "Hertz contact", attach=attach, force_laws=ball_law.FORCE_LAWS,
-                        parameter_problems=parameter_problems, co_moving_start=True,
+                        parameter_problems=ball_law.parameter_problems, co_moving_start=True,
                         style={"color": "tab:green", "lw": 0.8})
