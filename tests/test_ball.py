@@ -143,3 +143,16 @@ def test_a_bearing_that_cannot_be_built_is_refused(setting, message, capsys, tmp
     error = capsys.readouterr().err
     assert code == 2 and len(error.splitlines()) == 1 and message in error and "Traceback" not in error, error
     assert not (tmp_path / "never-written").exists()
+
+
+def test_report_puts_the_four_connections_side_by_side():
+    """runs.report.report.side_by_side_lines: each published quantity of the paper's cases with
+    ideal, clearance, magnetic and ball in that order, ours only; nothing without a ball run."""
+    from runs.report.report import side_by_side_lines
+
+    metric = "camera_attitude_error_max_deg"
+    summaries = {("sinusoidal", c): {"metrics": {metric: value}}
+                 for c, value in (("ideal", 1e-12), ("clearance", 0.115), ("magnetic", 6.16e-4), ("ball", 3.2e-6))}
+    row = next(line for line in side_by_side_lines(summaries) if line.startswith(f"| sinusoidal | {metric}"))
+    assert row.split("|")[3:7] == [" 1.00e-12 ", " 0.115 ", " 6.16e-04 ", " 3.20e-06 "]
+    assert side_by_side_lines({k: v for k, v in summaries.items() if k[1] != "ball"}) == []
