@@ -417,8 +417,8 @@ _DEFINITIONS += (
        "choice: radial play of each ball (0 with a preload; with ball_preload = 0 the balls touch only "
        "where the journal closes it)", NON_NEGATIVE),
     _p("ball_waviness_amplitude", 0.1e-6, "m",
-       "choice: amplitude of each waviness order on each race, the order of the form error of "
-       "precision races (Harris & Kotzalas 2007, Ch. 8: waviness of a few tenths of a micrometre); 0 turns it off",
+       "choice: amplitude of each waviness order on each race, 0.1 µm, the order of magnitude of a precision "
+       "race's form error (an assumption: no measurement of these races was at hand); 0 turns it off",
        NON_NEGATIVE),
     _p("ball_waviness_orders", (20.0, 21.0, 22.0), "-",
        "choice: race waviness orders Z - 1, Z, Z + 1 (the orders that make the ball-pass forces: "
