@@ -184,7 +184,9 @@ def _ball_lines(summaries, out: Path) -> list[str]:
                    + ": its preloaded balls hold the unbalance moment of "
                    f"{number(m['bearing_moment_1x_nm'])} N m with a tilt stiffness of "
                    f"{number(m['bearing_stiffness_tilt_n_m_per_rad'])} N m/rad, a tilt of "
-                   f"{number(unbalance_tilt)} arcsec; the rest is the races' form errors rolling under the balls.",
+                   f"{number(unbalance_tilt)} arcsec; the rest is the races' form errors rolling under the balls "
+                   f"(waviness {p['ball_waviness_amplitude'] * 1e6:g} µm per order and race, an assumption: the "
+                   "error goes with it, docs/ball-bearing.md).",
                    f"- It passes {number(m['bearing_force_1x_n'])} N to the bus at 1x (magnetic "
                    f"{number(magnetic['metrics']['bearing_force_1x_n'])} N: both transmit the unbalance, being stiff "
                    f"against the scan frequency), and adds ball-pass lines of {number(lines['axial_bpfo_n'])} and "
