@@ -174,8 +174,10 @@ CASES = MappingProxyType({**_DEFINED, _NOTCHED.name: _NOTCHED, **{case.name: cas
 
 
 # Relative cost per simulated second, to start the longest runs of a pool first: the clearance
-# bearing's contact-resolving steps cost it 2 to 14 times the others' (docs/speed.md, main job).
-COST_PER_SIMULATED_SECOND = {"clearance": 8.0}
+# bearing's contact-resolving steps cost it 2 to 14 times the others' (docs/speed.md, main job);
+# the ball bearing's per-ball contacts 2 to 3 times (free 3.2 s, sinusoidal 7.6 s of CPU against
+# the magnetic bearing's 1.0 and 4.0 s).
+COST_PER_SIMULATED_SECOND = {"clearance": 8.0, "ball": 2.5}
 
 
 def expected_cost(case: str, connection: str, params) -> float:
