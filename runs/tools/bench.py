@@ -160,9 +160,9 @@ def job_table(folder: Path) -> str:
     total = {"command": "main job", "phase": "total", "wall_s": sum(r["wall_s"] for r in records),
              "cpu_s": sum(r["cpu_s"] for r in records), "cores": records[0]["cores"] if records else 1,
              "load_average": [records[0]["load_average"][0], records[-1]["load_average"][1]] if records else [0, 0]}
-    lines = [f"{'command':8s} {'phase':16s} {'wall [s]':>9s} {'CPU [s]':>9s} {'idle':>6s} {'load before-after':>18s}"]
+    lines = [f"{'command':8s} {'phase':21s} {'wall [s]':>9s} {'CPU [s]':>9s} {'idle':>6s} {'load before-after':>18s}"]
     for r in [*records, total]:
-        lines.append(f"{r['command']:8s} {r['phase']:16s} {r['wall_s']:9.1f} {r['cpu_s']:9.1f} "
+        lines.append(f"{r['command']:8s} {r['phase']:21s} {r['wall_s']:9.1f} {r['cpu_s']:9.1f} "
                      f"{idle_fraction(r):6.1%} {r['load_average'][0]:8.2f}-{r['load_average'][1]:<8.2f}")
     return "\n".join(lines)
 
