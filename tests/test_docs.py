@@ -57,14 +57,20 @@ def _steady_scan_row(connection: str) -> list[str]:
     raise AssertionError(f"no steady-scan row for {connection}")
 
 
+def _leading_number(cell: str) -> float:
+    """A table cell's value: the number itself, or an ensemble's median in 'median [5 %, 95 %] (n)'."""
+    return float(cell.split()[0])
+
+
 def test_scan_headline_is_the_reports():
     """The README's scanning bullet: camera error rms of both bearings, their ratio and the 1x
     force on the bus, as the report's steady-scan table and finding give them."""
     bullet = README.split("- **Scanning.**", 1)[1].split("\n- **", 1)[0]
     mechanical, magnetic = (float(x) for x in re.findall(r"([\d.]+)″ rms", bullet))
-    assert mechanical == pytest.approx(float(_steady_scan_row("clearance")[2]), rel=5e-3)
-    assert magnetic == pytest.approx(float(_steady_scan_row("magnetic")[2]), rel=5e-3)
+    assert mechanical == pytest.approx(_leading_number(_steady_scan_row("clearance")[2]), rel=5e-3)
+    assert magnetic == pytest.approx(_leading_number(_steady_scan_row("magnetic")[2]), rel=5e-3)
     ratio = re.search(r"mechanical bearing's camera error is (\d+)x the magnetic one's \(rms\)", REPORT).group(1)
     assert re.search(rf"\b{ratio}× less", bullet)
     forces = [float(x) for x in re.findall(r"([\d.]+) N", bullet)]
-    assert forces == [float(_steady_scan_row(c)[6].split("/")[0]) for c in ("clearance", "magnetic")]
+    assert forces == pytest.approx([_leading_number(_steady_scan_row(c)[6].split("/")[0])
+                                    for c in ("clearance", "magnetic")], rel=5e-3)
