@@ -184,9 +184,10 @@ def test_panel_element_estimate():
     assert panel.estimated_element_count(finer) == pytest.approx(3108 * 4 * 2 / 3, rel=1e-3)
 
 
-@pytest.mark.parametrize("mesh_size", [0.1, 0.5])
+@pytest.mark.parametrize("mesh_size", [0.1, pytest.param(0.5, marks=pytest.mark.slow)])
 def test_panel_element_estimate_against_the_mesh(mesh_size):
-    """Against netgen (the FE build is cached: see tests/test_panel.py for the coarse one)."""
+    """Against netgen. The default panel (0.1 m) is the session's; the coarse one is built here
+    unless tests/test_panel.py cached it first, which the order of the tests does not promise."""
     params = resolve({"panel_mesh_size": mesh_size, "panel_mode_count": 2 if mesh_size == 0.5 else 6})
     built = panel.reduced_panel(params).element_count
     assert panel.estimated_element_count(params) == pytest.approx(built, rel=0.15)
