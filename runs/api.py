@@ -371,9 +371,7 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
     out, resolved = Path(out), parameters(params)
     grids = {study.name: studies.sweep_of(study, resolved) for study in studies.STUDIES}
     ensembles = {study.name: studies.ensemble_of(study, resolved) for study in studies.ENSEMBLES}
-    for grid in grids.values():
-        check_grid(grid)
-    for grid in ensembles.values():
+    for grid in (*grids.values(), *ensembles.values()):
         check_grid(grid)
     for study in studies.STUDIES:
         print(f"[study {study.name}] {study.title}", flush=True)

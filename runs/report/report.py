@@ -69,7 +69,7 @@ def comparison_rows(summaries, ensembles=None):
     return rows
 
 
-SIDE_BY_SIDE = ("ideal", "clearance", "magnetic", "ball")
+SIDE_BY_SIDE = scan.CONNECTIONS
 
 
 def side_by_side_lines(summaries, ensembles=None) -> list[str]:

@@ -12,6 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (backend first: no display needed)
 import numpy as np  # noqa: E402
 
+from joints import CONNECTIONS as REGISTRY  # noqa: E402
 from joints.magnetic_law import radial_law  # noqa: E402
 from joints.ball_law import BallSet, kinematic_frequencies  # noqa: E402
 from runs.analysis.ball_pass import ball_pass_lines  # noqa: E402
@@ -30,7 +31,7 @@ from runs.sweeps.studies import SCAN_STUDIES, folder as study_folder  # noqa: E4
 
 SCAN_CASES = ("scan_spinup", "scan", "scan_maneuver", "scan_notch")
 MANEUVERS = (("sinusoidal", "sinusoidal_controlled"), ("polynomial", "polynomial_controlled"))
-CONNECTIONS = ("ideal", "clearance", "magnetic", "ball")
+CONNECTIONS = tuple(REGISTRY)     # the registry's order: ideal, clearance, magnetic, ball
 _STYLE = {"ideal": dict(color="k", lw=1.4), "clearance": dict(color="tab:red", lw=0.8),
           "magnetic": dict(color="tab:blue", lw=0.8), "ball": dict(color="tab:green", lw=0.8)}
 
