@@ -23,6 +23,8 @@ velocity and applies a torque; FrictionMeter integrates the friction's work over
 """
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 
@@ -31,6 +33,15 @@ def reaction_of(u, f) -> tuple:
     or exudyn.symbolic values)."""
     fx, fy, fz = f
     return (u[2] * fy - u[1] * fz, u[0] * fz - u[2] * fx, u[1] * fx - u[0] * fy)
+
+
+class SymbolicLoad(NamedTuple):
+    """A symbolic law's load on the journal (six values: force, then moment about the journal
+    centre) and the reaction moment -u x f its force adds on the housing, each an
+    exudyn.symbolic.Vector expression written with its shared factors outside (a tree evaluates
+    a subexpression at every reference, joints/contact.py)."""
+    load: object
+    reaction: object
 
 
 class BearingConnector:
@@ -85,10 +96,10 @@ class BearingConnector:
 
 
 def _record_symbolic(mbs, connector, force):
-    """`force` recorded as the connector's symbolic spring function: it is called once, here,
-    on symbolic arguments, so it must build its branches with IfThenElse / max, not `if`.
-    Returns the function and (u, v, m): its displacement and velocity variables and the
-    reaction moment -u x f on them."""
+    """`force` (u, v -> three values, or a SymbolicLoad) recorded as the connector's symbolic
+    spring function: it is called once, here, on symbolic arguments, so it must build its
+    branches with IfThenElse / max, not `if`. Returns the function and (u, v, m): its
+    displacement and velocity variables and the reaction moment -u x f on them."""
     from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
     recorded = []
@@ -97,6 +108,9 @@ def _record_symbolic(mbs, connector, force):
     def spring(mbs, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness,
                damping, rotJ0, rotJ1, offset):
         f = force(displacement, velocity)
+        if isinstance(f, SymbolicLoad):
+            recorded.append((displacement, velocity, f.reaction))
+            return -f.load
         recorded.append((displacement, velocity, reaction_of(displacement, f)))
         return [-f[0], -f[1], -f[2], 0.0, 0.0, 0.0]
 
@@ -185,21 +199,16 @@ class ReactionMoment:
 
 def _record_reaction(mbs, recorded):
     """The symbolic load function -sum u x f over the connectors' `recorded` (u, v, -u x f),
-    -u x f as three expressions or as one exudyn.symbolic.Vector (which the tree evaluates once,
-    not once per component)."""
+    -u x f as three expressions or as one exudyn.symbolic.Vector expression (a SymbolicLoad's)."""
     import exudyn as exu
     from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
-    reactions = [reaction for _, _, reaction in recorded]
+    vector = exu.symbolic.Vector
+    reactions = [r if isinstance(r, vector) else vector(list(r)) for _, _, r in recorded]
 
     # the recorder requires exactly these argument names and their number
     def reaction_moment(mbs, t, loadVector):
-        if all(isinstance(reaction, exu.symbolic.Vector) for reaction in reactions):
-            return sum(reactions[1:], reactions[0])
-        moment = [0.0, 0.0, 0.0]
-        for reaction in reactions:
-            moment = [m + r for m, r in zip(moment, reaction, strict=True)]
-        return moment
+        return sum(reactions[1:], reactions[0])
 
     return CreateSymbolicUserFunction(mbs, reaction_moment, "loadVectorUserFunction", itemTypeName="LoadTorqueVector")
 
@@ -247,10 +256,9 @@ class FrictionalConnector(BearingConnector):
 
 
 def _record_load(mbs, connector, load):
-    """`load` (u, v, w -> six exudyn.symbolic values and the three of the reaction moment -u x f)
-    recorded as the connector's symbolic spring function. Returns the function and (u, v, m):
-    its displacement and velocity variables and the reaction moment's expressions on them (for
-    joints.bearing.ReactionMoment)."""
+    """`load` (u, v, w -> SymbolicLoad) recorded as the connector's symbolic spring function.
+    Returns the function and (u, v, m): its displacement and velocity variables and the
+    reaction moment's expression on them (for joints.bearing.ReactionMoment)."""
     from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
     recorded = []
@@ -260,7 +268,7 @@ def _record_load(mbs, connector, load):
                damping, rotJ0, rotJ1, offset):
         values, reaction = load(displacement, velocity, angularVelocity)
         recorded.append((displacement, velocity, reaction))
-        return [-x for x in values]
+        return -values
 
     function = CreateSymbolicUserFunction(mbs, spring, "springForceTorqueUserFunction", connector)
     return function, recorded[0]

@@ -57,13 +57,14 @@ def ln_force(penetration, rate, impact_velocity, stiffness, restitution, exponen
     return max(stiffness * penetration**exponent * hysteresis, 0.0)
 
 
-def ln_force_expression(sym, penetration, rate, impact_velocity, stiffness, restitution, exponent=1.5):
+def ln_force_expression(sym, penetration, rate, impact_velocity, stiffness, restitution, exponent=1.5, per=None):
     """ln_force on exudyn.symbolic values (`sym` = exudyn.symbolic), for a symbolic user
     function: it is recorded once, so its branches are IfThenElse and max (a Python `if`
-    would record one branch only)."""
+    would record one branch only). With `per`, the force divided by it, inside the contact's
+    branch (where a divisor that is zero off contact is not)."""
     hysteresis = 1.0 + 0.75 * (1.0 - restitution**2) * rate / impact_velocity
-    return sym.IfThenElse(penetration > 0.0, sym.max(stiffness * penetration**exponent * hysteresis, 0.0),
-                          sym.Real(0.0))
+    force = sym.max(stiffness * penetration**exponent * hysteresis, 0.0)
+    return sym.IfThenElse(penetration > 0.0, force if per is None else force / per, sym.Real(0.0))
 
 
 def hertz_impact(mass, stiffness, velocity, exponent=1.5):
@@ -106,30 +107,56 @@ class ContactLaw:
         return ln_force(penetration, rate, max(impact_velocity, self.min_impact_velocity),
                         self.stiffness, self.restitution, self.exponent)
 
-    def expression(self, sym, penetration, rate, impact_velocity):
-        """force on exudyn.symbolic values (ln_force_expression)."""
+    def expression(self, sym, penetration, rate, impact_velocity, per=None):
+        """force on exudyn.symbolic values (ln_force_expression; with `per`, divided by it)."""
         return ln_force_expression(sym, penetration, rate, sym.max(impact_velocity, self.min_impact_velocity),
-                                   self.stiffness, self.restitution, self.exponent)
+                                   self.stiffness, self.restitution, self.exponent, per)
 
 
-def radial_force_expression(sym, law: ContactLaw, u, v, clearance, impact_velocity):
-    """joints.journal.ClearanceBearing.radial_force on exudyn.symbolic values (radial_gap, then the contact
-    force along the normal); each component is selected only where touching, where the
-    eccentricity that divides is at least the clearance (it is exactly 0 at the start)."""
+# The symbolic loads below are exudyn.symbolic.Vector expressions of a journal's load (force,
+# then moment about its centre) and of the reaction moment -u × f its force adds on the housing
+# (joints.bearing.ReactionMoment). A tree evaluates a subexpression at every reference (there is no
+# common-subexpression elimination), and a component of a vector expression evaluates the whole
+# vector, so each is written as few scalar factors times constant-shaped vectors: the contact's
+# normal force is referenced once per tree instead of once per component (docs/speed.md).
+
+def radial_load_expression(sym, law: ContactLaw, friction, u, v, w, clearance, impact_velocity):
+    """The load of a radial contact on exudyn.symbolic values (u, v, w as the connector gives
+    them; `friction` a FrictionLaw or None), and its reaction moment: (six-vector, three-vector).
+    With the normal force F_n along n = u_xy / e (e = |u_xy|), ψ = F_n / e, the force is
+    -ψ u_xy and its reaction ψ u × u_xy; with friction (FrictionLaw.radial) the slip adds
+    ψ k (s_t (-u_y, u_x, 0) + s_z (0, 0, e)) and its moment about the centre. Off contact ψ and
+    k are zero, and the slip's divisor is held at half the clearance so that nothing is 0/0."""
     eccentricity = sym.sqrt(u[0] * u[0] + u[1] * u[1])
     penetration = eccentricity - clearance
-    force = law.expression(sym, penetration, (u[0] * v[0] + u[1] * v[1]) / eccentricity, impact_velocity)
-    zero = sym.Real(0.0)
-    return (sym.IfThenElse(penetration > 0.0, -force * u[0] / eccentricity, zero),
-            sym.IfThenElse(penetration > 0.0, -force * u[1] / eccentricity, zero), zero)
+    per_offset = law.expression(sym, penetration, (u[0] * v[0] + u[1] * v[1]) / eccentricity, impact_velocity,
+                                per=eccentricity)
+    normal = sym.Vector([-u[0], -u[1], 0.0, 0.0, 0.0, 0.0])
+    reaction = sym.Vector([-u[1] * u[2], u[0] * u[2], 0.0])
+    if friction is None:
+        return per_offset * normal, per_offset * reaction
+    r = friction.radius
+    tangential, axial = friction.slip(u, v, w, sym.max(eccentricity, 0.5 * clearance))
+    ratio = sym.IfThenElse(penetration > 0.0, friction.ratio(tangential**2 + axial**2, sym), sym.Real(0.0))
+    slip_load = (tangential * sym.Vector([-u[1], u[0], 0.0, 0.0, 0.0, r * eccentricity])
+                 + axial * sym.Vector([0.0, 0.0, eccentricity, r * u[1], -r * u[0], 0.0]))
+    slip_reaction = (tangential * sym.Vector([u[0] * u[2], u[1] * u[2], -(u[0] * u[0] + u[1] * u[1])])
+                     + axial * sym.Vector([-eccentricity * u[1], eccentricity * u[0], 0.0]))
+    return per_offset * (normal + ratio * slip_load), per_offset * (reaction + ratio * slip_reaction)
 
 
-def axial_force_expression(sym, law: ContactLaw, u, v, clearance, impact_upper, impact_lower):
-    """joints.journal.ClearanceBearing.axial_force on exudyn.symbolic values."""
+def axial_load_expression(sym, law: ContactLaw, friction, u, v, w, clearance, impact_upper, impact_lower):
+    """The load of the thrust faces on exudyn.symbolic values and its reaction moment, as
+    radial_load_expression; with friction (FrictionLaw.thrust) the faces' torque about the axis."""
     (upper, upper_rate), (lower, lower_rate) = axial_gaps(u[2], v[2], clearance)
-    zero = sym.Real(0.0)
-    return zero, zero, (law.expression(sym, lower, lower_rate, impact_lower)
-                        - law.expression(sym, upper, upper_rate, impact_upper))
+    upper_force = law.expression(sym, upper, upper_rate, impact_upper)
+    lower_force = law.expression(sym, lower, lower_rate, impact_lower)
+    reaction = (lower_force - upper_force) * sym.Vector([-u[1], u[0], 0.0])
+    if friction is None:
+        return (lower_force - upper_force) * sym.Vector([0.0, 0.0, 1.0, 0.0, 0.0, 0.0]), reaction
+    torque = friction.thrust(1.0, w[2], sym)      # per unit of the faces' normal force
+    return (lower_force * sym.Vector([0.0, 0.0, 1.0, 0.0, 0.0, torque])
+            + upper_force * sym.Vector([0.0, 0.0, -1.0, 0.0, 0.0, torque])), reaction
 
 
 def friction_factor(slip, low, high, sym=None):
@@ -156,15 +183,14 @@ class FrictionLaw:
         speed = sqrt(slip_squared)
         return -self.coefficient * friction_factor(speed, self.low, self.high, sym) / upper(speed, self.low)
 
-    def _slip(self, u, v, w, eccentricity, sym):
-        """(n_x, n_y, s_t, s_z, ratio(|s|²)) of a radial contact (radial)."""
+    def slip(self, u, v, w, eccentricity):
+        """(s_t, s_z): the slip of a radial contact's point, tangential and axial (radial)."""
         r = self.radius
-        nx, ny = u[0] / eccentricity, u[1] / eccentricity
         tangential = (u[0] * v[1] - u[1] * v[0]) / eccentricity + r * w[2]
         axial = v[2] + r * (w[0] * u[1] - w[1] * u[0]) / eccentricity
-        return nx, ny, tangential, axial, self.ratio(tangential**2 + axial**2, sym)
+        return tangential, axial
 
-    def radial(self, normal, u, v, w, eccentricity, sym=None):
+    def radial(self, normal, u, v, w, eccentricity):
         """Load on the journal (fx, fy, fz, mx, my, mz; moment about its centre) of a radial
         contact pressed with `normal`, friction included: u, v, w the journal centre's offset,
         velocity and angular velocity relative to the housing, `eccentricity` = |u_xy| (the
@@ -174,24 +200,14 @@ class FrictionLaw:
         v + w × R_J n less its normal part, is s_t t + s_z e_z with t = e_z × n,
         s_t = v · t + R_J w_z and s_z = v_z + R_J (w_x n_y - w_y n_x). With
         k = F_n ratio(|s|²), F = -F_n n + k (s_t t + s_z e_z) and the moment R_J n × F =
-        R_J k (n_y s_z, -n_x s_z, s_t). Each output references the normal force once and the
-        eccentricity as few times as it can: an exudyn.symbolic tree evaluates a shared
-        subexpression at every reference (so |s|² squares with ** rather than a product)."""
+        R_J k (n_y s_z, -n_x s_z, s_t); its symbolic form is radial_load_expression."""
         r = self.radius
-        nx, ny, tangential, axial, ratio = self._slip(u, v, w, eccentricity, sym)
+        nx, ny = u[0] / eccentricity, u[1] / eccentricity
+        tangential, axial = self.slip(u, v, w, eccentricity)
+        ratio = self.ratio(tangential**2 + axial**2)
         return (normal * (-nx - ratio * tangential * ny), normal * (-ny + ratio * tangential * nx),
                 normal * ratio * axial, normal * (r * ratio * axial * ny), normal * (-r * ratio * axial * nx),
                 normal * (r * ratio * tangential))
-
-    def radial_reaction(self, normal, u, v, w, eccentricity, sym=None):
-        """-u × F of radial's force F, the moment its reaction adds on the housing
-        (joints.bearing.ReactionMoment), expanded so that each component references the
-        normal force and the ratio once (the cross product of F's components would reference
-        each twice)."""
-        nx, ny, tangential, axial, ratio = self._slip(u, v, w, eccentricity, sym)
-        return (normal * (ratio * (tangential * nx * u[2] - axial * u[1]) - ny * u[2]),
-                normal * (ratio * (axial * u[0] + tangential * ny * u[2]) + nx * u[2]),
-                normal * (ny * u[0] - nx * u[1] - ratio * tangential * (nx * u[0] + ny * u[1])))
 
     def thrust(self, normal, spin, sym=None):
         """Torque about the axis [N m] of the friction at a thrust face pressed with `normal`,

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from joints.bearing import reaction_of
-from joints.contact import (CONTACTS, axial_force_expression, axial_gaps, contact_law, friction_law,
-                            radial_force_expression, radial_gap)
+from joints.bearing import SymbolicLoad
+from joints.contact import (CONTACTS, axial_gaps, axial_load_expression, contact_law, friction_law,
+                            radial_gap, radial_load_expression)
 
 
 @dataclass
@@ -101,45 +101,27 @@ class ClearanceBearing:
         torque = self.friction.thrust(upper_force + lower_force, w[2]) if upper_force or lower_force else 0.0
         return 0.0, 0.0, lower_force - upper_force, 0.0, 0.0, torque
 
-    def load_expressions(self, sym, impact_velocities):
-        """radial_load of each plane and axial_load on exudyn.symbolic (u, v, w), as
-        force_expressions, each with the reaction moment -u × f of its force f on the housing:
-        (six load values, three moment values)."""
-        law, friction, radial, axial = self.law, self.friction, self.radial_clearance, self.axial_clearance
+    def load_expressions(self, sym, impact_velocities, friction=True):
+        """radial_load of each plane and axial_load as functions of exudyn.symbolic (u, v, w),
+        each giving a SymbolicLoad: the load and the reaction moment -u × f of its force f on
+        the housing (joints.contact.radial_load_expression). `impact_velocities`: δ̇⁻ per contact
+        in CONTACTS order, named symbolic values set from the memory once per step, in place of
+        the memory. Without `friction`, radial_force and axial_force, functions of (u, v)."""
+        law, radial, axial = self.law, self.radial_clearance, self.axial_clearance
+        friction = self.friction if friction else None
 
-        def radial_load(u, v, w, impact_velocity):
-            eccentricity = sym.sqrt(u[0] * u[0] + u[1] * u[1])
-            penetration = eccentricity - radial
-            zero = sym.Real(0.0)
+        def radial_load(plane):
+            return lambda u, v, w=None: SymbolicLoad(*radial_load_expression(
+                sym, law, friction, u, v, w, radial, impact_velocities[plane]))
 
-            def touching(values):   # each of `values` where the contact is closed, else zero
-                normal = law.expression(sym, penetration, (u[0] * v[0] + u[1] * v[1]) / eccentricity,
-                                        impact_velocity)
-                return tuple(sym.IfThenElse(penetration > 0.0, value, zero)
-                             for value in values(normal, u, v, w, eccentricity, sym))
+        def axial_load(u, v, w=None):
+            return SymbolicLoad(*axial_load_expression(sym, law, friction, u, v, w, axial, *impact_velocities[2:]))
 
-            return touching(friction.radial), touching(friction.radial_reaction)
-
-        def axial_load(u, v, w):
-            (upper, upper_rate), (lower, lower_rate) = axial_gaps(u[2], v[2], axial)
-            upper_force = law.expression(sym, upper, upper_rate, impact_velocities[2])
-            lower_force = law.expression(sym, lower, lower_rate, impact_velocities[3])
-            zero = sym.Real(0.0)
-            load = (zero, zero, lower_force - upper_force, zero, zero,
-                    friction.thrust(upper_force + lower_force, w[2], sym))
-            return load, reaction_of(u, load[:3])
-
-        return (lambda u, v, w: radial_load(u, v, w, impact_velocities[0]),
-                lambda u, v, w: radial_load(u, v, w, impact_velocities[1]), axial_load)
+        return radial_load(0), radial_load(1), axial_load
 
     def force_expressions(self, sym, impact_velocities):
-        """radial_force of each plane and axial_force as functions of exudyn.symbolic (u, v),
-        with `impact_velocities` (δ̇⁻ per contact in CONTACTS order, named symbolic values set
-        from the memory once per step) in place of the memory."""
-        law, radial, axial = self.law, self.radial_clearance, self.axial_clearance
-        return (lambda u, v: radial_force_expression(sym, law, u, v, radial, impact_velocities[0]),
-                lambda u, v: radial_force_expression(sym, law, u, v, radial, impact_velocities[1]),
-                lambda u, v: axial_force_expression(sym, law, u, v, axial, *impact_velocities[2:]))
+        """radial_force of each plane and axial_force as functions of exudyn.symbolic (u, v)."""
+        return self.load_expressions(sym, impact_velocities, friction=False)
 
     def gaps(self, radial_states, axial_state):
         """[(penetration, rate), ...] in CONTACTS order, from (u, v) of each connector."""

@@ -12,7 +12,7 @@ import math
 from joints import amb, controller_stages
 from models.attachment import Attachment
 from joints.bearing import (BearingConnector, FrictionalConnector, FrictionMeter, ReactionMoment, angular_velocities,
-                            connector_states, reaction_of)
+                            SymbolicLoad, connector_states, reaction_of)
 from joints.contact_steps import STEP_CONTROL, ContactSteps, impact_velocity_variables
 from joints.journal import ClearanceBearing, WhirlWatch
 from joints.loads import connector_load
@@ -145,9 +145,9 @@ class BearingLaw:
         import exudyn as exu
 
         f = self._magnetic(u, v, exu.symbolic)
-        if self.contact_expression is not None:
-            f = [a + b for a, b in zip(f, self.contact_expression(u, v), strict=True)]
-        return tuple(f)
+        if self.contact_expression is None:
+            return tuple(f)
+        return self._with_contact(exu.symbolic, u, f, self.contact_expression(u, v))
 
     def load(self, u, v, w):
         f = self._magnetic(u, v)
@@ -157,9 +157,13 @@ class BearingLaw:
         import exudyn as exu
 
         f = self._magnetic(u, v, exu.symbolic)
-        load, reaction = self.contact_load_expression(u, v, w)
-        return ((*(a + b for a, b in zip(f, load[:3], strict=True)), *load[3:]),
-                tuple(a + b for a, b in zip(reaction_of(u, f), reaction, strict=True)))
+        return self._with_contact(exu.symbolic, u, f, self.contact_load_expression(u, v, w))
+
+    @staticmethod
+    def _with_contact(sym, u, f, contact):
+        """The magnetic force `f` (three symbolic values) plus the touchdown bearing's SymbolicLoad."""
+        return SymbolicLoad(sym.Vector([*f, 0.0, 0.0, 0.0]) + contact.load,
+                            sym.Vector(list(reaction_of(u, f))) + contact.reaction)
 
 
 def attach_extended(mbs, bodies, params, sensor_dir=None) -> Attachment:

@@ -221,19 +221,44 @@ def test_friction_law_by_hand():
 
 
 
-def test_radial_reaction_is_minus_u_cross_the_radial_force():
-    """FrictionLaw.radial_reaction, written with each shared part referenced once, is -u x f of
-    radial's force f, for states in and off the bearing plane."""
+@pytest.mark.parametrize("friction", ["off", "on"])
+def test_symbolic_loads_and_reactions_equal_the_python_law(friction):
+    """The symbolic loads, written as few factors times vectors (contact.radial_load_expression),
+    give the Python law's load and -u x f of its force, radial and axial, touching or not, at
+    the exact start u = 0 (where the normal is undefined and nothing may be 0/0)."""
     from joints.bearing import reaction_of
 
-    law = contact.FrictionLaw(0.1, 1e-4, 1e-2, 0.025)
-    rng = np.random.default_rng(1)
-    for _ in range(20):
-        u, v, w = (rng.normal(size=3) * scale for scale in (1e-4, 1e-2, 5.0))
-        eccentricity = math.hypot(u[0], u[1])
-        force = law.radial(80.0, u, v, w, eccentricity)[:3]
-        assert law.radial_reaction(80.0, u, v, w, eccentricity) == pytest.approx(reaction_of(u, force),
-                                                                                 rel=1e-12, abs=1e-18)
+    params = resolve({"bearing_friction": friction, "friction_coefficient": 0.3})
+    bearing = journal.ClearanceBearing(params)
+    bearing.memory.approach = [0.26, 1e-6, 0.05, 0.26]
+    impact = [exu.symbolic.Real(f"impact_{name}", value)
+              for name, value in zip(contact.CONTACTS, bearing.memory.approach, strict=True)]
+    u, v, w = (exu.symbolic.Vector(name, [0.0] * 3) for name in ("u", "v", "w"))
+    expressions = bearing.load_expressions(exu.symbolic, impact, friction=friction == "on")
+    loads = [(bearing.radial_load, 0), (bearing.radial_load, 1), (bearing.axial_load, None)]
+    c, ca = params["clearance_radial"], params["clearance_axial"]
+    rng = np.random.default_rng(2)
+    states = [np.zeros((3, 3))] + [np.array([[*(c + depth) * np.array([math.cos(a), math.sin(a)]), ca * z],
+                                             rng.normal(size=3) * 0.05, rng.normal(size=3) * 5.0])
+                                   for depth, a, z in zip(rng.uniform(-3e-6, 3e-5, 40), rng.uniform(0, 6.3, 40),
+                                                          rng.uniform(-1.3, 1.3, 40), strict=True)]
+    touching = 0
+    for state in states:
+        for variable, value in zip((u, v, w), state, strict=True):
+            variable.SetVector(list(value))
+        for expression, (law, plane) in zip(expressions, loads, strict=True):
+            if friction == "on":
+                expected = law(plane, *state) if plane is not None else law(*state)
+            else:
+                force = (bearing.radial_force(plane, *state[:2]) if plane is not None
+                         else bearing.axial_force(*state[:2]))
+                expected = (*force, 0.0, 0.0, 0.0)
+            symbolic = expression(u, v, w)
+            np.testing.assert_allclose(symbolic.load.Evaluate(), expected, rtol=1e-10, atol=1e-9)
+            np.testing.assert_allclose(symbolic.reaction.Evaluate(), reaction_of(state[0], expected[:3]),
+                                       rtol=1e-10, atol=1e-13)
+            touching += any(expected)
+    assert touching > 40
 
 
 def test_without_friction_the_bearing_is_the_frictionless_one():
