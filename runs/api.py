@@ -390,33 +390,61 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
             plot(grids[study.name], table, studies.folder(out, study), studies.references(study, grids[study.name]))
         for study, result in zip(every_ensemble, results, strict=True):
             _histograms(result, studies.folder(out, study))
-    from runs.report import stability as review
-
-    with job_phase(out, "studies", "stability"):
-        if not overwrite and outputs.finished_with(out / review.FOLDER, resolved, review.RECORD):
-            print(f"[study stability] reusing {out / review.FOLDER}", flush=True)
-        else:
-            print("[study stability] the magnetic bearing's linear review", flush=True)
-            stability(out, resolved, overwrite=overwrite, verbose=False)
-    with job_phase(out, "studies", "design"):
-        _design_phase(out, resolved, overwrite)
+    with job_phase(out, "studies", "stability review and designs"):
+        _review_and_designs(out, resolved, overwrite)
     with job_phase(out, "studies", "report"):
         return build_report(out, resolved, command, publish)
 
 
-def _design_phase(out: Path, resolved, overwrite: bool) -> None:
-    """The main job's designs: every connection with a search against the default requirement,
-    a stored design reused only when made with these parameters, requirement and code."""
-    from runs.design import record
+# The stability review and the designs in two shares of about the same CPU (110 s each on the
+# project's machine): the magnetic design, whose search is serial, and the rest, whose
+# ensembles are most of it. With two cores or more the shares run side by side.
+REVIEW_AND_DESIGN_SHARES = (("magnetic",), ("stability", "ball", "clearance"))
 
-    for connection in record.CONNECTIONS:
-        default = record.load_requirement(connection, resolved)
-        if not overwrite and record.reusable(out, connection, resolved, default):
-            print(f"[study design] reusing {record.folder(out, connection)}", flush=True)
+
+def _review_and_designs(out: Path, resolved, overwrite: bool) -> None:
+    """The main job's stability review and designs (each connection with a search against the
+    default requirement), each reused only when made with these parameters (and requirement
+    and code); the shares on a process each where there are two cores, their ensembles then on
+    the cores' share each."""
+    cores = os.cpu_count() or 1
+    shares = REVIEW_AND_DESIGN_SHARES
+    if cores < len(shares):
+        for share in shares:
+            _review_or_design(out, resolved, overwrite, share, None)
+        return
+    import concurrent.futures
+    import multiprocessing
+
+    # forked, as the sweep pool's workers are: they inherit the loaded panel and modules
+    with concurrent.futures.ProcessPoolExecutor(len(shares), mp_context=multiprocessing.get_context("fork")) as pool:
+        futures = [pool.submit(_review_or_design, out, resolved, overwrite, share, cores // len(shares))
+                   for share in shares]
+        for future in futures:
+            future.result()
+
+
+def _review_or_design(out: Path, resolved, overwrite: bool, names, workers: int | None) -> None:
+    """The stability review ("stability") or a connection's design for each of `names`, their
+    ensembles on `workers` processes (None: the CPU count)."""
+    from runs.design import record
+    from runs.report import stability as review
+
+    for name in names:
+        if name == "stability":
+            if not overwrite and outputs.finished_with(out / review.FOLDER, resolved, review.RECORD):
+                print(f"[study stability] reusing {out / review.FOLDER}", flush=True)
+            else:
+                print("[study stability] the magnetic bearing's linear review", flush=True)
+                stability(out, resolved, overwrite=overwrite, verbose=False)
             continue
-        print(f"[study design] the {connection} bearing designed to the default requirement", flush=True)
-        result = design(connection, None, out, resolved, verbose=False, overwrite=True)
-        print(f"[study design] {connection}: {result['cpu_seconds']:.1f} s of CPU", flush=True)
+        default = record.load_requirement(name, resolved)
+        if not overwrite and record.reusable(out, name, resolved, default):
+            print(f"[study design] reusing {record.folder(out, name)}", flush=True)
+            continue
+        print(f"[study design] the {name} bearing designed to the default requirement", flush=True)
+        result = design(name, None, out, resolved, verbose=False, overwrite=True, workers=workers)
+        print(f"[study design] {name}: {result['cpu_seconds']:.1f} s of CPU", flush=True)
 
 
 def _ensemble_to(grid, folder: Path, workers: int, mpi: bool, resume: bool, overwrite: bool, command: str) -> dict:
@@ -459,13 +487,15 @@ def ensemble(case: str, connection: str, samples: int, perturb: Sequence = (), o
 
 
 def design(connection: str, requirement: str | Path | None = None, out: Path | str | None = None,
-           params: Mapping | None = None, verbose: bool = True, overwrite: bool = False) -> dict:
+           params: Mapping | None = None, verbose: bool = True, overwrite: bool = False,
+           workers: int | None = None) -> dict:
     """Design `connection`'s bearing to a pointing requirement (docs/design.md): `requirement`
     a TOML file (None: the documented default for a rotating-scan TDI camera). Returns the
     design (what design.json holds); with `out`, writes <out>/design/<connection>/ (design.toml,
     design.json, pareto.png). Bad input raises UsageError before anything is solved; an
     infeasible requirement is a result (`feasible` False, `binding_line`); an existing design
-    folder is replaced only with `overwrite`."""
+    folder is replaced only with `overwrite`. Its ensembles run on `workers` processes (None:
+    the CPU count)."""
     from runs.design import record
     from runs.design.requirement import RequirementError
 
@@ -484,7 +514,7 @@ def design(connection: str, requirement: str | Path | None = None, out: Path | s
 
     try:
         checked_requirement = record.load_requirement(connection, resolved, text, str(requirement or "default"))
-        result = record.run(connection, resolved, plant, checked_requirement)
+        result = record.run(connection, resolved, plant, checked_requirement, workers=workers)
     except RequirementError as error:
         raise UsageError(str(error)) from None
     if out is not None:

@@ -11,6 +11,8 @@ from types import SimpleNamespace
 
 import pytest
 
+import runs as _one_blas_thread  # noqa: F401  (before numpy loads: one OpenBLAS thread, as the command line runs)
+
 ROOT = Path(__file__).resolve().parents[1]
 
 # The free case's first 0.2 s with a rigid panel: a run of well under a second.

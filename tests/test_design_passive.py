@@ -141,8 +141,8 @@ def test_a_stored_design_is_reused_only_with_its_parameters_requirement_and_code
 
 
 def test_the_studies_design_phase_recomputes_a_stale_design(tmp_path, monkeypatch):
-    """run_studies' design phase: a matching design.json is reused, one of other parameters
-    (which every design's key holds) is designed again."""
+    """run_studies' designs: a matching design.json is reused, one of other parameters (which
+    every design's key holds) is designed again; the job's shares hold every design once."""
     from runs import api
 
     designed = []
@@ -157,11 +157,14 @@ def test_the_studies_design_phase_recomputes_a_stale_design(tmp_path, monkeypatc
 
     monkeypatch.setattr(api, "design", fake_design)
     params = resolve({})
-    api._design_phase(tmp_path, params, overwrite=False)
-    api._design_phase(tmp_path, params, overwrite=False)
+    api._review_or_design(tmp_path, params, False, record.CONNECTIONS, None)
+    api._review_or_design(tmp_path, params, False, record.CONNECTIONS, None)
     assert designed == list(record.CONNECTIONS)
-    api._design_phase(tmp_path, {**params, "ball_preload": 250.0}, overwrite=False)
+    api._review_or_design(tmp_path, {**params, "ball_preload": 250.0}, False, record.CONNECTIONS, None)
     assert designed == [*record.CONNECTIONS, *record.CONNECTIONS]
+    # the job's two shares hold the stability review and every design, each once
+    shares = [name for share in api.REVIEW_AND_DESIGN_SHARES for name in share]
+    assert sorted(shares) == sorted(("stability", *record.CONNECTIONS))
 
 
 @pytest.mark.slow

@@ -135,13 +135,13 @@ def reusable(out: Path, connection: str, params, requirement) -> bool:
 
 
 def run(connection: str, params, plant, requirement, **passive_options) -> dict:
-    """`connection`'s design (magnetic: design; ball, clearance: their searches, with
-    `passive_options`: `samples`, `workers` of their ensembles), with its design key and the
-    CPU seconds it took (with its ensembles' pool workers); `plant` (a callable of params) is
-    built for the magnetic search only."""
+    """`connection`'s design (magnetic: design, with `passive_options`' `workers`; ball,
+    clearance: their searches, with `passive_options`: `samples`, `workers` of their
+    ensembles), with its design key and the CPU seconds it took (with its ensembles' pool
+    workers); `plant` (a callable of params) is built for the magnetic search only."""
     cpu = passive.cpu_seconds()
     if connection == "magnetic":
-        result = design(connection, params, plant(params), requirement)
+        result = design(connection, params, plant(params), requirement, workers=passive_options.get("workers"))
     else:
         result = PASSIVE[connection](params, requirement, **passive_options)
     return {**result, "run_key": _jsonable(design_key(connection, params, requirement)),
@@ -233,9 +233,11 @@ def magnetic_ensemble(params, requirement, candidates: dict, verified: dict, wor
 
 
 def design(connection: str, params, plant, requirement, spinning=verify.spinning_linearisations,
-           held=verify.held_linearisation, controlled=verify.controlled_linearisation) -> dict:
+           held=verify.held_linearisation, controlled=verify.controlled_linearisation,
+           workers: int | None = None) -> dict:
     """The whole design of `connection` (a dict, JSON-ready): requirement, search, Pareto set,
-    the best design's loops and its time-domain verification against the prediction."""
+    the best design's loops and its time-domain verification against the prediction; its
+    determinism screen on `workers` processes (None: the CPU count)."""
     started = time.perf_counter()
     linearisations = spinning(params, verify.zone_rates(requirement.scan_rev_s))
     ends = [entry for entry in linearisations
@@ -266,7 +268,7 @@ def design(connection: str, params, plant, requirement, spinning=verify.spinning
                 if count < MAX_VERIFICATIONS:
                     verified[label].setdefault(case, {})[kind] = verify.simulate(case, params, gains, kind, window)
                     count += 1
-    ensemble = magnetic_ensemble(params, requirement, {"best": best, "paper": paper}, verified)
+    ensemble = magnetic_ensemble(params, requirement, {"best": best, "paper": paper}, verified, workers)
     zone = verify.zone_check(loops)
     values = search.line_values(full, requirement)
     if "iso_zone" in values:
