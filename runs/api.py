@@ -418,17 +418,20 @@ def _review_and_designs(out: Path, resolved, overwrite: bool) -> None:
 
     # forked, as the sweep pool's workers are: they inherit the loaded panel and modules
     with concurrent.futures.ProcessPoolExecutor(len(shares), mp_context=multiprocessing.get_context("fork")) as pool:
-        futures = [pool.submit(_review_or_design, out, resolved, overwrite, share, cores // len(shares))
+        futures = [pool.submit(_review_or_design, out, dict(resolved), overwrite, share, cores // len(shares))
                    for share in shares]
         for future in futures:
             future.result()
 
 
-def _review_or_design(out: Path, resolved, overwrite: bool, names, workers: int | None) -> None:
-    """The stability review ("stability") or a connection's design for each of `names`, their
-    ensembles on `workers` processes (None: the CPU count)."""
+def _review_or_design(out: Path, params: Mapping, overwrite: bool, names, workers: int | None) -> None:
+    """The stability review ("stability") or a connection's design for each of `names`, with
+    the resolved `params` (a plain mapping, as a process pool hands it over), their ensembles
+    on `workers` processes (None: the CPU count)."""
     from runs.design import record
     from runs.report import stability as review
+
+    resolved = parameters(params)
 
     for name in names:
         if name == "stability":
