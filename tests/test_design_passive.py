@@ -167,6 +167,40 @@ def test_the_studies_design_phase_recomputes_a_stale_design(tmp_path, monkeypatc
     assert sorted(shares) == sorted(("stability", *record.CONNECTIONS))
 
 
+def test_the_review_and_design_shares_run_side_by_side(tmp_path, monkeypatch):
+    """With two cores the job's review and designs run as two processes (forked, so they see
+    this test's stubs), each design's ensembles on one core; a share's refusal reaches the
+    caller as itself."""
+    import os
+
+    from runs import api
+
+    def mark(name, workers):
+        (tmp_path / f"{name}.{os.getpid()}.{workers}").write_text("")
+
+    def fake_design(connection, requirement, out, params, **kwargs):
+        mark(connection, kwargs["workers"])
+        return {"cpu_seconds": 0.0}
+
+    monkeypatch.setattr(api.os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(api, "design", fake_design)
+    monkeypatch.setattr(api, "stability", lambda out, params, **kwargs: mark("stability", 1))
+    api._review_and_designs(tmp_path, resolve({}), overwrite=True)
+    marks = {name: (pid, workers) for name, pid, workers in (p.name.split(".") for p in tmp_path.iterdir())}
+    assert sorted(marks) == sorted(("stability", *record.CONNECTIONS))
+    processes = {pid for pid, _ in marks.values()}
+    assert len(processes) == 2 and str(os.getpid()) not in processes
+    assert marks["ball"][0] == marks["clearance"][0] != marks["magnetic"][0]
+    assert {workers for _, workers in marks.values()} == {"1"}
+
+    def refused(connection, *args, **kwargs):
+        raise api.UsageError(f"{connection}: refused")
+
+    monkeypatch.setattr(api, "design", refused)
+    with pytest.raises(api.UsageError, match="magnetic: refused"):
+        api._review_and_designs(tmp_path / "again", resolve({}), overwrite=True)
+
+
 @pytest.mark.slow
 def test_clearance_design_runs_reach_the_tilt_limit(tmp_path):
     """The designed and the paper's clearance flown in ensembles of short scans (4 samples

@@ -134,6 +134,7 @@ def test_the_studies_do_not_reuse_a_stability_review_made_by_other_code(tmp_path
     monkeypatch.setattr(studies, "LAUNCH_ENSEMBLES", ())
     monkeypatch.setattr(api, "build_report", lambda out, *args, **kwargs: Path(out) / "REPORT.md")
     monkeypatch.setattr(api, "design", lambda *args, **kwargs: {"cpu_seconds": 0.0})  # the design phase
+    monkeypatch.setattr(api.os, "cpu_count", lambda: 1)    # the review in this process, where it is counted
     for _ in range(2):
         api.run_studies(tmp_path)
     assert len(analysed) == 1                       # the second reused it
