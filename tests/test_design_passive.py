@@ -171,11 +171,17 @@ def test_the_review_and_design_shares_run_side_by_side(tmp_path, monkeypatch):
     """With two cores the job's review and designs run as two processes (forked, so they see
     this test's stubs), each design's ensembles on one core; a share's refusal reaches the
     caller as itself."""
+    import multiprocessing
     import os
 
     from runs import api
 
+    # each share's first item waits for the other's: only two processes at once get past it
+    both_running = multiprocessing.get_context("fork").Barrier(2, timeout=60)
+
     def mark(name, workers):
+        if name in ("magnetic", "stability"):
+            both_running.wait()
         (tmp_path / f"{name}.{os.getpid()}.{workers}").write_text("")
 
     def fake_design(connection, requirement, out, params, **kwargs):
@@ -197,6 +203,7 @@ def test_the_review_and_design_shares_run_side_by_side(tmp_path, monkeypatch):
         raise api.UsageError(f"{connection}: refused")
 
     monkeypatch.setattr(api, "design", refused)
+    monkeypatch.setattr(api, "stability", lambda out, params, **kwargs: None)
     with pytest.raises(api.UsageError, match="magnetic: refused"):
         api._review_and_designs(tmp_path / "again", resolve({}), overwrite=True)
 
