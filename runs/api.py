@@ -420,8 +420,13 @@ def _review_and_designs(out: Path, resolved, overwrite: bool) -> None:
     with concurrent.futures.ProcessPoolExecutor(len(shares), mp_context=multiprocessing.get_context("fork")) as pool:
         futures = [pool.submit(_review_or_design, out, dict(resolved), overwrite, share, cores // len(shares))
                    for share in shares]
-        for future in futures:
-            future.result()
+        try:
+            for future in futures:
+                future.result()
+        except BaseException:     # a share's refusal, or Ctrl-C sent to this process alone: stop the other
+            for process in multiprocessing.active_children():
+                process.terminate()
+            raise
 
 
 def _review_or_design(out: Path, params: Mapping, overwrite: bool, names, workers: int | None) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import os
 import time
 from pathlib import Path
 
@@ -301,9 +302,12 @@ def folder(out: Path, connection: str) -> Path:
 
 
 def write(result: dict, out: Path) -> Path:
-    """<out>/design/<connection>/design.toml and design.json; returns that folder."""
+    """<out>/design/<connection>/design.toml and design.json, each staged and moved into place,
+    design.json (what marks a finished design) last; returns that folder."""
     folder_path = folder(out, result["connection"])
     folder_path.mkdir(parents=True, exist_ok=True)
-    (folder_path / "design.toml").write_text(design_toml(result), encoding="utf-8")
-    (folder_path / "design.json").write_text(json.dumps(result, indent=1), encoding="utf-8")
+    for name, text in (("design.toml", design_toml(result)), ("design.json", json.dumps(result, indent=1))):
+        staging = folder_path / f".{name}.incomplete"
+        staging.write_text(text, encoding="utf-8")
+        os.replace(staging, folder_path / name)
     return folder_path
