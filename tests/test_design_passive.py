@@ -170,9 +170,10 @@ def test_the_studies_design_phase_recomputes_a_stale_design(tmp_path, monkeypatc
 def test_the_review_and_design_shares_run_side_by_side(tmp_path, monkeypatch):
     """With two cores the job's review and designs run as two processes (forked, so they see
     this test's stubs), each design's ensembles on one core; a share's refusal reaches the
-    caller as itself."""
+    caller as itself and stops the other share instead of waiting for it."""
     import multiprocessing
     import os
+    import time
 
     from runs import api
 
@@ -202,10 +203,14 @@ def test_the_review_and_design_shares_run_side_by_side(tmp_path, monkeypatch):
     def refused(connection, *args, **kwargs):
         raise api.UsageError(f"{connection}: refused")
 
+    # the magnetic share refuses at once; the other, still at its review, is stopped, not awaited
     monkeypatch.setattr(api, "design", refused)
-    monkeypatch.setattr(api, "stability", lambda out, params, **kwargs: None)
+    monkeypatch.setattr(api, "stability", lambda out, params, **kwargs: time.sleep(300))
+    started = time.perf_counter()
     with pytest.raises(api.UsageError, match="magnetic: refused"):
         api._review_and_designs(tmp_path / "again", resolve({}), overwrite=True)
+    assert time.perf_counter() - started < 60.0
+    assert not multiprocessing.active_children()
 
 
 @pytest.mark.slow
