@@ -4,6 +4,7 @@ tools); `python -m runs --help` lists the commands. Every input error is one lin
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import time
@@ -156,6 +157,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--against", type=Path, default=None,
                    help="folder of another main job: how fast the machine ran this one against it, from the runs "
                         "both made alike")
+    p.add_argument("--budget", type=float, default=None, metavar="SECONDS",
+                   help="the main job's phases' target [s]: what its clearance runs would need to fit "
+                        "(default: 480, 8 minutes)")
     _add_parameter_options(p)
     p = sub.add_parser("convergence", help="the clearance bearing's step-control convergence study (free case)")
     p.add_argument("--duration", type=float, default=1.0, help="simulated time [s] (default 1)")
@@ -276,8 +280,11 @@ def _dispatch(args, command: str) -> int:
             raise UsageError(f"--repeat {args.repeat}: give at least 1 run per row")
         if args.against is not None and not args.against.is_dir():
             raise UsageError(f"--against {args.against}: no such folder; give the results folder of another main job")
+        if args.budget is not None and not (args.budget > 0.0 and math.isfinite(args.budget)):
+            raise UsageError(f"--budget {args.budget:g}: give the phases' target in seconds, a positive number")
         return bench.main(api.parameters(_overrides(args)), api.connections_named(args.connection), args.repeat,
-                          args.job, args.job_only, args.against)
+                          args.job, args.job_only, args.against,
+                          bench.JOB_BUDGET_S if args.budget is None else args.budget)
     elif args.command == "convergence":
         from runs.sweeps import convergence
 

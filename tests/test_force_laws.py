@@ -345,9 +345,40 @@ def test_bench_compares_two_jobs_by_their_runs_made_alike(tmp_path):
     assert bench.against_lines(tmp_path / "there", tmp_path / "nowhere").startswith("no run of")
 
 
+def test_bench_budget_counts_each_connections_runs_and_what_would_fit(tmp_path):
+    """The job's run time by connection adds the paper runs, the studies' rows (a taken row
+    counts 0) and the designs' CPU; the factor that fits the phases into the budget solves
+    wall x (CPU - runs + factor x runs) / CPU = budget: 100 s of wall, 200 s of CPU of which
+    100 s clearance runs, a 75 s budget needs them at half their time; a budget below the rest's
+    share cannot be met by them."""
+    from runs.core.phases import JOB_TIMINGS
+    from runs.sweeps import table as tables
+
+    job = tmp_path / "job"
+    for case, connection, wall in (("sinusoidal", "clearance", 20.0), ("sinusoidal", "magnetic", 5.0)):
+        (job / case / connection).mkdir(parents=True)
+        (job / case / connection / "summary.json").write_text(json.dumps({"connection": connection,
+                                                                          "wall_time_s": wall}))
+    study = job / "studies" / "ensemble_sinusoidal_clearance"
+    for index, wall in enumerate((0.0, 30.0, 40.0)):
+        tables.append(study / "table.csv", {"index": index, "status": "ok", "wall_time_s": wall, "worker": "w"})
+    (study / "sweep.json").write_text(json.dumps({"grid": {"case": "sinusoidal", "connection": "clearance"}}))
+    (job / "design" / "clearance").mkdir(parents=True)
+    (job / "design" / "clearance" / "design.json").write_text(json.dumps({"cpu_seconds": 10.0}))
+    (job / JOB_TIMINGS).write_text(json.dumps([{"wall_s": 60.0, "cpu_s": 120.0}, {"wall_s": 40.0, "cpu_s": 80.0}]))
+    assert bench.connection_seconds(job) == {"clearance": 100.0, "magnetic": 5.0}
+    lines = bench.budget_lines(job, 75.0).splitlines()
+    assert lines[0].startswith("run time by connection [s]") and "clearance 100.0 (50% of the CPU)" in lines[0]
+    assert "the clearance runs at 0.50 times their time (50% less)" in lines[1]
+    assert lines[1].endswith("with no clearance run at all they would take 50.0 s")
+    assert "more than the clearance runs' whole time" in bench.budget_lines(job, 40.0)
+    assert bench.budget_lines(tmp_path / "nowhere", 75.0) == ""
+
+
 @pytest.mark.slow
 def test_bench_against_a_missing_folder_is_one_line(tmp_path):
     assert_refused(runs("bench", "--job-only", "--against", str(tmp_path / "nowhere")), "no such folder")
+    assert_refused(runs("bench", "--job-only", "--budget", "0"), "--budget 0: give the phases' target in seconds")
 
 
 def test_bench_table_ratios():

@@ -50,6 +50,7 @@ CASE = "sinusoidal"
 PHASES = ("import", "build", "solve", "write", "other")
 _HOOK_CALLS = 200    # calls per timed batch of the hooks; the fastest of _HOOK_BATCHES counts
 _HOOK_BATCHES = 5
+JOB_BUDGET_S = 480.0    # the main job's target on the project's 2-core machine (8 minutes, README)
 
 
 def machine() -> str:
@@ -223,6 +224,56 @@ def against_lines(folder: Path, other: Path) -> str:
             f"{total / factor:.1f} s")
 
 
+def connection_seconds(folder: Path) -> dict[str, float]:
+    """Run time [s] of the main job in `folder` by connection: each paper run's solver wall
+    time (<case>/<connection>/summary.json), each sweep point's and ensemble sample's
+    (studies/*/table.csv, the connection from its sweep.json; a row taken from another run
+    counts 0) and each design's CPU time (design/<connection>/design.json: its search and its
+    runs, counted with the connection designed). A run on its own core costs its wall time in
+    CPU, so these add up to the job's CPU less its plots, reports and start-ups."""
+    seconds: dict[str, float] = {}
+
+    def add(connection: str, value: float) -> None:
+        seconds[connection] = seconds.get(connection, 0.0) + value
+
+    for path in Path(folder).glob("*/*/summary.json"):
+        summary = json.loads(path.read_text())
+        add(summary["connection"], float(summary["wall_time_s"]))
+    for path in Path(folder).glob("studies/*/sweep.json"):
+        connection = json.loads(path.read_text())["grid"]["connection"]
+        add(connection, sum(float(row["wall_time_s"] or 0.0) for row in _rows(path.parent / "table.csv").values()))
+    for path in Path(folder).glob("design/*/design.json"):
+        add(path.parent.name, float(json.loads(path.read_text())["cpu_seconds"]))
+    return dict(sorted(seconds.items(), key=lambda item: -item[1]))
+
+
+def budget_lines(folder: Path, budget_s: float, connection: str = "clearance") -> str:
+    """What the job in `folder` would need to fit its phases into `budget_s`: the share of its
+    CPU time that `connection`'s runs take (connection_seconds) and the factor their time would
+    have to shrink by, everything else as it is, with the wall time scaled as the CPU time
+    (the same packing on the cores); and the phases' wall time were they free."""
+    from runs.core.phases import JOB_TIMINGS
+
+    timings = Path(folder) / JOB_TIMINGS
+    if not timings.exists():
+        return ""
+    records = json.loads(timings.read_text())
+    wall, cpu = sum(r["wall_s"] for r in records), sum(r["cpu_s"] for r in records)
+    by_connection = connection_seconds(folder)
+    lines = ["run time by connection [s] (solver wall of each run; a design's CPU): " + ", ".join(
+        f"{name} {value:.1f} ({value / cpu:.0%} of the CPU)" for name, value in by_connection.items())]
+    runs_of = by_connection.get(connection, 0.0)
+    if not runs_of or not cpu or not wall:
+        return lines[0]
+    without = wall * (cpu - runs_of) / cpu
+    factor = (budget_s * cpu / wall - cpu + runs_of) / runs_of
+    need = (f"the {connection} runs at {factor:.2f} times their time ({1.0 - factor:.0%} less)" if factor > 0.0
+            else f"more than the {connection} runs' whole time")
+    lines.append(f"for the phases in {budget_s:g} s ({wall:.1f} s here) with all else as it is: {need}; "
+                 f"with no {connection} run at all they would take {without:.1f} s")
+    return "\n".join(lines)
+
+
 # --- solver ----------------------------------------------------------------------------------
 
 def _case(connection, params):
@@ -297,11 +348,14 @@ def table(rows) -> str:
 
 
 def main(params, connections, repeat: int, job: Path = Path("results"), job_only: bool = False,
-         against: Path | None = None) -> int:
+         against: Path | None = None, budget_s: float = JOB_BUDGET_S) -> int:
     from models import panel
 
     print(f"main job [s] in {job} ({os.cpu_count()} cores; idle: 1 - CPU / (wall x cores)):")
     print(job_table(job), flush=True)
+    budget = budget_lines(job, budget_s)
+    if budget:
+        print(budget, flush=True)
     if against is not None:
         print(against_lines(job, against), flush=True)
     if job_only:
