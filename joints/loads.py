@@ -5,19 +5,24 @@ from __future__ import annotations
 import numpy as np
 
 
-def connector_load(pairs, arms) -> tuple[np.ndarray, np.ndarray]:
+def connector_load(pairs, arms) -> tuple[list, list]:
     """(force, moment) on the housing of force-law connectors (joints.bearing): per connector
     `pairs` hold (u, load) with u the rotor's offset from the housing point and load the
     rotor's (fx, fy, fz[, mx, my, mz]), housing frame; `arms` the housing points relative to
     the bearing centre. The housing carries -f at its point, the collinear reaction -u x f
-    (joints.bearing.ReactionMoment) and the reaction -m of a torque m on the rotor."""
-    force, moment = np.zeros(3), np.zeros(3)
+    (joints.bearing.ReactionMoment) and the reaction -m of a torque m on the rotor. Plain
+    floats, numpy's arithmetic to the bit without its overhead (IntervalMean calls it every step)."""
+    force, moment = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
     for (u, load), arm in zip(pairs, arms, strict=True):
-        f = np.asarray(load[:3], dtype=float)
-        force -= f
-        moment -= _cross((np.asarray(arm) + np.asarray(u)).tolist(), f.tolist())
+        f = [float(load[0]), float(load[1]), float(load[2])]
+        arm_u = [float(arm[0]) + u[0], float(arm[1]) + u[1], float(arm[2]) + u[2]]
+        reaction = _cross(arm_u, f)
+        for i in range(3):
+            force[i] -= f[i]
+            moment[i] -= reaction[i]
         if len(load) > 3:
-            moment -= np.asarray(load[3:6], dtype=float)
+            for i in range(3):
+                moment[i] -= float(load[3 + i])
     return force, moment
 
 

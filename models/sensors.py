@@ -69,31 +69,37 @@ class IntervalMean:
     def __init__(self, load):
         self.load = load
         self.step = None                        # (start, end, load at the end) of the latest step solved
-        self.integral = np.zeros(6)             # of the load up to that step's start
+        self.integral = [0.0] * 6               # of the load up to that step's start
         self.output = None                      # (time, integral to it) of the last output
         self.recorded = (None, None)            # (time, value) of the last output, for its second sensor
+        self._start_of_step = exu.ConfigurationType.StartOfStep
 
-    def _measure(self, mbs) -> np.ndarray:
+    # Plain floats, not numpy vectors: the same arithmetic to the bit at a fraction of the cost
+    # of numpy's small-array calls (post_newton runs every step).
+    def _measure(self, mbs) -> list:
         force, moment = self.load(mbs)
-        return np.concatenate([np.asarray(force, dtype=float), np.asarray(moment, dtype=float)])
+        return [float(x) for x in force] + [float(x) for x in moment]
 
     def post_newton(self, mbs, t) -> tuple[float, float]:
-        start = mbs.systemData.GetTime(exu.ConfigurationType.StartOfStep)
-        if self.step is not None and start != self.step[0]:    # the step before was accepted
-            self.integral = self.integral + self.step[2] * (self.step[1] - self.step[0])
+        start = mbs.systemData.GetTime(self._start_of_step)
+        step = self.step
+        if step is not None and start != step[0]:    # the step before was accepted
+            length = step[1] - step[0]
+            self.integral = [total + load * length for total, load in zip(self.integral, step[2], strict=True)]
         self.step = (start, t, self._measure(mbs))
         return 0.0, -1.0
 
-    def value(self, mbs, t) -> np.ndarray:
+    def value(self, mbs, t) -> list:
         if self.recorded[0] == t:
             return self.recorded[1]
         if self.step is None:       # no step solved yet, or no step hooks: the value at t
-            value, integral = self._measure(mbs), np.zeros(6)
+            value, integral = self._measure(mbs), [0.0] * 6
         else:
             start, _, load = self.step
-            integral = self.integral + load * (t - start)
+            integral = [total + x * (t - start) for total, x in zip(self.integral, load, strict=True)]
             first = self.output is None or t <= self.output[0]
-            value = load if first else (integral - self.output[1]) / (t - self.output[0])
+            value = load if first else [(now - then) / (t - self.output[0])
+                                        for now, then in zip(integral, self.output[1], strict=True)]
         self.output = (t, integral)
         self.recorded = (t, value)
         return value
