@@ -366,6 +366,7 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
     bearing's stability review into `out`/stability/. A point or an ensemble's control that
     the paper command already ran in `out` with these parameters takes that run's numbers. Then
     the report with everything `out` holds."""
+    from runs.report import side_by_side
     from runs.report.sweep_plots import plot
     from runs.sweeps import studies
     from runs.sweeps.engine import Batch, longest_first
@@ -389,10 +390,11 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
             [Batch(grids[study.name], studies.folder(out, study), not overwrite, overwrite, command)
              for study in studies.STUDIES], longest_first, functools.partial(_paper_run_columns, out))
     with job_phase(out, "studies", "plots"):
-        for study, table in zip(studies.STUDIES, rows, strict=True):
-            plot(grids[study.name], table, studies.folder(out, study), studies.references(study, grids[study.name]))
-        for study, result in zip(every_ensemble, results, strict=True):
-            _histograms(result, studies.folder(out, study))
+        side_by_side.draw([(plot, (grids[study.name], table, studies.folder(out, study),
+                                   studies.references(study, grids[study.name])))
+                           for study, table in zip(studies.STUDIES, rows, strict=True)]
+                          + [(_histograms, (result, studies.folder(out, study)))
+                             for study, result in zip(every_ensemble, results, strict=True)], None if mpi else workers)
     with job_phase(out, "studies", "stability review and designs"):
         _review_and_designs(out, resolved, overwrite)
     with job_phase(out, "studies", "report"):

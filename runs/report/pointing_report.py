@@ -10,7 +10,7 @@ from pathlib import Path
 from models.paper_results import COLLISION_WINDOW_S, published
 from runs.core.cases import CASES
 from runs.core.outputs import run_folder
-from runs.report import pointing_plots
+from runs.report import pointing_plots, side_by_side
 from runs.report.numbers import number
 from runs.report.plots import ERROR_FLOOR_DEG
 from runs.sweeps import ensemble as ensembles_module
@@ -135,17 +135,18 @@ def pointing_lines(summaries, ensembles, out: Path, figures: Path, params) -> li
              "in the lowest bin is left of a drift). In arcsec. Chaotic values are the median [5 %, 95 %] "
              "(samples) of the case's ensemble, the others the single run's."
              + (f" RPE requirement: {requirement:g} arcsec." if requirement else ""), ""]
+    blocks, spectra = [], []      # per case its table's lines, then its spectrum's figure
     for case in CASES:
         connections = [c for (k, c) in summaries if k == case]
         if not connections:
             continue
         header = " | ".join(f"{label} [arcsec]" for _, label in POINTING_COLUMNS)
-        lines += [f"### {case}", "", f"| connection | {header} | jitter peak [Hz] |",
-                  "|---" * (len(POINTING_COLUMNS) + 2) + "|"]
+        table = [f"### {case}", "", f"| connection | {header} | jitter peak [Hz] |",
+                 "|---" * (len(POINTING_COLUMNS) + 2) + "|"]
         for connection in connections:
             summary = summaries[(case, connection)]
             cells = [shown(ensembles, case, connection, summary["metrics"], metric) for metric, _ in POINTING_COLUMNS]
-            lines.append(f"| {connection} | " + " | ".join(cells) + f" | {_peak(summary, params)} |")
+            table.append(f"| {connection} | " + " | ".join(cells) + f" | {_peak(summary, params)} |")
         magnetic = summaries.get((case, "magnetic"))
         for connection, label in (("clearance", "Mechanical"), ("ball", "Ball-bearing pair")):
             other = summaries.get((case, connection))
@@ -158,14 +159,17 @@ def pointing_lines(summaries, ensembles, out: Path, figures: Path, params) -> li
                 if a is not None and b:
                     ratios.append(f"{column} {a / b:.3g}")
             if ratios:
-                lines += ["", f"{label} / magnetic (medians where chaotic): " + ", ".join(ratios) + "."]
+                table += ["", f"{label} / magnetic (medians where chaotic): " + ", ".join(ratios) + "."]
         moving = [c for c in connections
                   if summaries[(case, c)]["metrics"].get("pointing_ape_max_deg", 0) > ERROR_FLOOR_DEG]
         name = f"jitter_{case}.png"
-        plotted = pointing_plots.jitter_spectra({c: run_folder(out, case, c) for c in moving}, figures / name,
-                                                f"{case}: jitter spectrum of the line of sight after "
-                                                f"{CASES[case].quiet_from(params):g} s",
-                                                CASES[case].quiet_from(params), params)
+        blocks.append((case, connections, moving, name, table))
+        spectra.append((pointing_plots.jitter_spectra, ({c: run_folder(out, case, c) for c in moving}, figures / name,
+                                                        f"{case}: jitter spectrum of the line of sight after "
+                                                        f"{CASES[case].quiet_from(params):g} s",
+                                                        CASES[case].quiet_from(params), params)))
+    for (case, connections, moving, name, table), plotted in zip(blocks, side_by_side.draw(spectra), strict=True):
+        lines += table
         if plotted is not None:
             caption = (f"Jitter spectrum, {case} case: PSD and cumulative rms per connection"
                        + (f" (not {', '.join(sorted(set(connections) - set(moving)))}: round-off, see the table)"
