@@ -9,7 +9,8 @@ from pathlib import Path
 
 from models.paper_results import COLLISION_WINDOW_S, PAPER_RESULTS, POLYNOMIAL_COLLISIONS_FIRST_20_S
 from models.parameters import PARAMETERS, resolve
-from runs.report import design, plots, pointing_report, scan, stability, studies, survivability, thermal, touchdown
+from runs.report import (design, plots, pointing_report, scan, side_by_side, stability, studies, survivability, thermal,
+                         touchdown)
 from runs.core.cases import CASES, run_parameters
 from runs.core.outputs import move_into_place, run_folder
 from runs.report.numbers import number
@@ -168,30 +169,33 @@ def clearance_step_lines(summaries) -> list[str]:
 
 
 def _figures(summaries, out: Path, figures: Path, params) -> list[tuple[str, str]]:
-    """Write the figures; returns (file name, caption) pairs."""
-    made = []
+    """Write the figures (side by side, runs.report.side_by_side); returns (file name, caption) pairs."""
+    calls, made = [], []
 
     def folders(case):
         return {c: run_folder(out, case, c) for (k, c) in summaries if k == case}
 
     if folders("free"):
-        plots.spacecraft_attitude(folders("free"), figures / "fig06_free_spacecraft_attitude.png",
-                                  "Free-floating satellite (Sec. 4.2, Fig. 6)")
+        calls.append((plots.spacecraft_attitude, (folders("free"), figures / "fig06_free_spacecraft_attitude.png",
+                                                  "Free-floating satellite (Sec. 4.2, Fig. 6)")))
         made.append(("fig06_free_spacecraft_attitude.png",
                      "Fig. 6: spacecraft attitude angles and angular velocities, free-floating case."))
-    plots.maneuver_profiles(params, figures / "fig07_09_maneuver_profiles.png")
+    calls.append((plots.maneuver_profiles, (params, figures / "fig07_09_maneuver_profiles.png")))
     made.append(("fig07_09_maneuver_profiles.png", "Figs. 7 and 9: the two maneuver profiles."))
     for case, figure in (("sinusoidal", "08"), ("polynomial", "10"), ("flywheel", "11"), ("flywheel_spin", "11")):
         if folders(case):
             name = f"fig{figure}_{case}_camera_attitude_error.png"
-            plots.camera_attitude_error(folders(case), figures / name, f"{case}: camera attitude error")
+            calls.append((plots.camera_attitude_error,
+                          (folders(case), figures / name, f"{case}: camera attitude error")))
             made.append((name, f"Fig. {int(figure)}: camera attitude error relative to the bus, {case} case."))
     for case in ("flywheel", "flywheel_spin"):
         if folders(case):
             name = f"fig11_{case}_spectrum.png"
-            plots.tilt_spectrum(folders(case), figures / name, f"{case}: spectrum of the camera tilt after 1 s",
-                                CASES[case].quiet_from(params))
+            calls.append((plots.tilt_spectrum, (folders(case), figures / name,
+                                                f"{case}: spectrum of the camera tilt after 1 s",
+                                                CASES[case].quiet_from(params))))
             made.append((name, f"Spectrum of the camera tilt, {case} case."))
+    side_by_side.draw(calls)
     return made
 
 
