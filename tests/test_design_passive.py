@@ -197,7 +197,8 @@ def test_the_review_and_design_shares_run_side_by_side(tmp_path, monkeypatch):
     assert sorted(marks) == sorted(("stability", *record.CONNECTIONS))
     processes = {pid for pid, _ in marks.values()}
     assert len(processes) == 2 and str(os.getpid()) not in processes
-    assert marks["ball"][0] == marks["clearance"][0] != marks["magnetic"][0]
+    pids = [{marks[name][0] for name in share} for share in api.REVIEW_AND_DESIGN_SHARES]
+    assert [len(pid) for pid in pids] == [1, 1] and pids[0] != pids[1]     # a share is one process
     assert {workers for _, workers in marks.values()} == {"1"}
 
     def refused(connection, *args, **kwargs):
