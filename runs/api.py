@@ -402,10 +402,9 @@ def run_studies(out: Path | str = "results", params: Mapping | None = None, work
 
 
 # The stability review and the designs in two shares of about the same CPU: the magnetic design,
-# whose search is serial, with the ball pair's, and the review with the clearance design, whose
-# ensembles are most of it (in the job on 3079f4e: 136 + 4 s and 14 + 129 s of CPU, docs/speed.md).
-# With two cores or more the shares run side by side.
-REVIEW_AND_DESIGN_SHARES = (("magnetic", "ball"), ("stability", "clearance"))
+# whose search is serial, and the rest, whose ensembles are most of it (136 to 151 s and 147 s of
+# CPU in the jobs on 3079f4e and 8c48529, docs/speed.md). With two cores or more the shares run side by side.
+REVIEW_AND_DESIGN_SHARES = (("magnetic",), ("stability", "ball", "clearance"))
 
 
 def _paper_run_columns(out: Path, case: str, connection: str, params) -> dict | None:
