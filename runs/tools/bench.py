@@ -225,12 +225,12 @@ def against_lines(folder: Path, other: Path) -> str:
 
 
 def connection_seconds(folder: Path) -> dict[str, float]:
-    """Run time [s] of the main job in `folder` by connection: each paper run's solver wall
-    time (<case>/<connection>/summary.json), each sweep point's and ensemble sample's
-    (studies/*/table.csv, the connection from its sweep.json; a row taken from another run
-    counts 0) and each design's CPU time (design/<connection>/design.json: its search and its
-    runs, counted with the connection designed). A run on its own core costs its wall time in
-    CPU, so these add up to the job's CPU less its plots, reports and start-ups."""
+    """Run time [s] of the main job in `folder` by connection: each paper run's solve
+    (<case>/<connection>/summary.json), each sweep point's and ensemble sample's whole
+    evaluation (studies/*/table.csv, the connection from its sweep.json; a row taken from
+    another run counts 0), each design's CPU time (design/<connection>/design.json: its search
+    and its runs, counted with the connection designed). A run on its own core costs its wall
+    time in CPU, so these add up to nearly the job's CPU less its plots and reports."""
     seconds: dict[str, float] = {}
 
     def add(connection: str, value: float) -> None:
@@ -260,7 +260,7 @@ def budget_lines(folder: Path, budget_s: float, connection: str = "clearance") -
     records = json.loads(timings.read_text())
     wall, cpu = sum(r["wall_s"] for r in records), sum(r["cpu_s"] for r in records)
     by_connection = connection_seconds(folder)
-    lines = ["run time by connection [s] (solver wall of each run; a design's CPU): " + ", ".join(
+    lines = ["run time by connection [s] (each run's wall time; a design's CPU): " + ", ".join(
         f"{name} {value:.1f} ({value / cpu:.0%} of the CPU)" for name, value in by_connection.items())]
     runs_of = by_connection.get(connection, 0.0)
     if not runs_of or not cpu or not wall:
