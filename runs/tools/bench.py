@@ -50,7 +50,7 @@ CASE = "sinusoidal"
 PHASES = ("import", "build", "solve", "write", "other")
 _HOOK_CALLS = 200    # calls per timed batch of the hooks; the fastest of _HOOK_BATCHES counts
 _HOOK_BATCHES = 5
-JOB_BUDGET_S = 480.0    # the main job's target on the project's 2-core machine (8 minutes, README)
+JOB_BUDGET_S = 480.0    # the main job's target on the project's 2-core machine: 8 minutes (docs/speed.md)
 
 
 def machine() -> str:
