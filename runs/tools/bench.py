@@ -156,14 +156,21 @@ def floor(params_file: Path, out: Path) -> None:
 
 # --- main job --------------------------------------------------------------------------------
 
+def _job_records(folder: Path) -> list[dict] | None:
+    """The phases `paper` and `studies` recorded in `folder` (runs.core.phases.job_phase), None without any."""
+    from runs.core.phases import JOB_TIMINGS
+
+    path = Path(folder) / JOB_TIMINGS
+    return json.loads(path.read_text()) if path.exists() else None
+
+
 def job_table(folder: Path) -> str:
     """The main job's phases as `paper` and `studies` recorded them in `folder`, and their sum."""
     from runs.core.phases import JOB_TIMINGS, idle_fraction
 
-    path = Path(folder) / JOB_TIMINGS
-    if not path.exists():
-        return f"no main job recorded in {folder} (python -m runs paper and studies write {path})"
-    records = json.loads(path.read_text())
+    records = _job_records(folder)
+    if records is None:
+        return f"no main job recorded in {folder} (python -m runs paper and studies write {Path(folder) / JOB_TIMINGS})"
     total = {"command": "main job", "phase": "total", "wall_s": sum(r["wall_s"] for r in records),
              "cpu_s": sum(r["cpu_s"] for r in records), "cores": records[0]["cores"] if records else 1,
              "load_average": [records[0]["load_average"][0], records[-1]["load_average"][1]] if records else [0, 0]}
@@ -209,15 +216,13 @@ def _alike(row: dict) -> dict:
 def against_lines(folder: Path, other: Path) -> str:
     """How fast the machine ran `folder`'s job against `other`'s (same_runs: their summed time
     ratio and its 5-95 % spread) and `folder`'s total scaled by that factor."""
-    from runs.core.phases import JOB_TIMINGS
-
-    timings = Path(folder) / JOB_TIMINGS
-    pairs = same_runs(folder, other) if timings.exists() else []
+    records = _job_records(folder)
+    pairs = same_runs(folder, other) if records is not None else []
     if not pairs:
         return f"no run of {folder} is the same in {other} (another code, or no studies there)"
     ratios = [a / b for a, b in pairs]
     factor = sum(a for a, _ in pairs) / sum(b for _, b in pairs)
-    total = sum(r["wall_s"] for r in json.loads(timings.read_text()))
+    total = sum(r["wall_s"] for r in records)
     return (f"against {other}: {len(pairs)} sweep points and ensemble samples the same in both took "
             f"{factor:.3g} times as long here in all (each {np.quantile(ratios, 0.05):.3g} to "
             f"{np.quantile(ratios, 0.95):.3g} times, 5-95 %); this job's total at the other's speed: "
@@ -252,12 +257,9 @@ def budget_lines(folder: Path, budget_s: float, connection: str = "clearance") -
     CPU time that `connection`'s runs take (connection_seconds) and the factor their time would
     have to shrink by, everything else as it is, with the wall time scaled as the CPU time
     (the same packing on the cores); and the phases' wall time were they free."""
-    from runs.core.phases import JOB_TIMINGS
-
-    timings = Path(folder) / JOB_TIMINGS
-    if not timings.exists():
+    records = _job_records(folder)
+    if records is None:
         return ""
-    records = json.loads(timings.read_text())
     wall, cpu = sum(r["wall_s"] for r in records), sum(r["cpu_s"] for r in records)
     by_connection = connection_seconds(folder)
     lines = ["run time by connection [s] (each run's wall time; a design's CPU): " + ", ".join(
