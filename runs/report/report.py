@@ -175,24 +175,22 @@ def _figures(summaries, out: Path, figures: Path, params) -> list[tuple[str, str
     def folders(case):
         return {c: run_folder(out, case, c) for (k, c) in summaries if k == case}
 
-    if folders("free"):
-        calls.append((plots.spacecraft_attitude, (folders("free"), figures / "fig06_free_spacecraft_attitude.png",
+    if runs := folders("free"):
+        calls.append((plots.spacecraft_attitude, (runs, figures / "fig06_free_spacecraft_attitude.png",
                                                   "Free-floating satellite (Sec. 4.2, Fig. 6)")))
         made.append(("fig06_free_spacecraft_attitude.png",
                      "Fig. 6: spacecraft attitude angles and angular velocities, free-floating case."))
     calls.append((plots.maneuver_profiles, (params, figures / "fig07_09_maneuver_profiles.png")))
     made.append(("fig07_09_maneuver_profiles.png", "Figs. 7 and 9: the two maneuver profiles."))
     for case, figure in (("sinusoidal", "08"), ("polynomial", "10"), ("flywheel", "11"), ("flywheel_spin", "11")):
-        if folders(case):
+        if runs := folders(case):
             name = f"fig{figure}_{case}_camera_attitude_error.png"
-            calls.append((plots.camera_attitude_error,
-                          (folders(case), figures / name, f"{case}: camera attitude error")))
+            calls.append((plots.camera_attitude_error, (runs, figures / name, f"{case}: camera attitude error")))
             made.append((name, f"Fig. {int(figure)}: camera attitude error relative to the bus, {case} case."))
     for case in ("flywheel", "flywheel_spin"):
-        if folders(case):
+        if runs := folders(case):
             name = f"fig11_{case}_spectrum.png"
-            calls.append((plots.tilt_spectrum, (folders(case), figures / name,
-                                                f"{case}: spectrum of the camera tilt after 1 s",
+            calls.append((plots.tilt_spectrum, (runs, figures / name, f"{case}: spectrum of the camera tilt after 1 s",
                                                 CASES[case].quiet_from(params))))
             made.append((name, f"Spectrum of the camera tilt, {case} case."))
     side_by_side.draw(calls)
