@@ -36,9 +36,6 @@ def draw(calls: Sequence[tuple[Callable, tuple]], workers: int | None = None) ->
                                                   initializer=_ignore_interrupt)
     try:
         return list(pool.map(_call, range(len(calls))))
-    except BaseException:       # Ctrl-C or a failed call: the figures not started are not drawn
+    finally:        # after Ctrl-C or a failed call, the figures not started are not drawn
         pool.shutdown(cancel_futures=True)
-        raise
-    finally:
-        pool.shutdown()
         _CALLS = []
